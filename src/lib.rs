@@ -5,3 +5,4 @@
 pub mod acoustics;
 pub mod cli;
 pub mod error;
+pub mod speaker;

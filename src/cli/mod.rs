@@ -3,6 +3,7 @@ use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
 pub mod acoustics;
+pub mod mesh;
 
 #[derive(Debug, Parser)]
 #[command(name = "glossa", version, about = "A physiological articulatory model of speech production")]
@@ -15,12 +16,15 @@ pub struct Cli {
 pub enum Command {
     /// Formants, bandwidths and vowel audio from an area function.
     Acoustics(acoustics::AcousticsArgs),
+    /// Import a hexahedral mesh (.node/.elem) and report degenerate and near-inverted elements.
+    Mesh(mesh::MeshArgs),
 }
 
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match &cli.command {
         Command::Acoustics(a) => acoustics::run(a),
+        Command::Mesh(a) => mesh::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

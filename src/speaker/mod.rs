@@ -1,0 +1,2 @@
+//! Speakers: anatomy files, the mesher, importers of foreign meshes.
+pub mod mesh;
