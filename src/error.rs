@@ -5,7 +5,11 @@ use thiserror::Error;
 pub enum GlossaError {
     /// Bad input from a user-supplied file: names file, line and what is wrong.
     #[error("{file}:{line}: {msg}")]
-    Input { file: String, line: usize, msg: String },
+    Input {
+        file: String,
+        line: usize,
+        msg: String,
+    },
     /// Bad value on the command line or in a call.
     #[error("{0}")]
     Invalid(String),
@@ -24,9 +28,16 @@ pub type Result<T> = std::result::Result<T, GlossaError>;
 
 impl GlossaError {
     pub fn input(file: impl Into<String>, line: usize, msg: impl Into<String>) -> Self {
-        GlossaError::Input { file: file.into(), line, msg: msg.into() }
+        GlossaError::Input {
+            file: file.into(),
+            line,
+            msg: msg.into(),
+        }
     }
     pub fn io(path: impl Into<String>, source: std::io::Error) -> Self {
-        GlossaError::Io { path: path.into(), source }
+        GlossaError::Io {
+            path: path.into(),
+            source,
+        }
     }
 }

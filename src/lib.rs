@@ -3,6 +3,15 @@
 //! Pipeline (one direction): speaker file → mesher/importer → `Model` → scene effects →
 //! solver → `State` → posture / area function / acoustics → views.
 pub mod acoustics;
+pub mod body;
 pub mod cli;
+pub mod effect;
 pub mod error;
+pub mod fem;
+pub mod model;
+pub mod muscle;
+pub mod posture;
+pub mod sim;
+pub mod solve;
 pub mod speaker;
+pub mod system;

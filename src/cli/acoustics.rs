@@ -6,5 +6,7 @@ use clap::Args;
 pub struct AcousticsArgs {}
 
 pub fn run(_args: &AcousticsArgs) -> crate::error::Result<()> {
-    Err(crate::error::GlossaError::Invalid("acoustics: not built yet".into()))
+    Err(crate::error::GlossaError::Invalid(
+        "acoustics: not built yet".into(),
+    ))
 }

@@ -6,5 +6,7 @@ use clap::Args;
 pub struct MeshArgs {}
 
 pub fn run(_args: &MeshArgs) -> crate::error::Result<()> {
-    Err(crate::error::GlossaError::Invalid("mesh: not built yet".into()))
+    Err(crate::error::GlossaError::Invalid(
+        "mesh: not built yet".into(),
+    ))
 }

@@ -3,10 +3,17 @@ use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
 pub mod acoustics;
+pub mod bench;
 pub mod mesh;
+pub mod muscles;
+pub mod simulate;
 
 #[derive(Debug, Parser)]
-#[command(name = "glossa", version, about = "A physiological articulatory model of speech production")]
+#[command(
+    name = "glossa",
+    version,
+    about = "A physiological articulatory model of speech production"
+)]
 pub struct Cli {
     #[command(subcommand)]
     pub command: Command,
@@ -14,6 +21,12 @@ pub struct Cli {
 
 #[derive(Debug, Subcommand)]
 pub enum Command {
+    /// Drive the model to equilibrium under an activation pattern (static or dynamic).
+    Simulate(simulate::SimulateArgs),
+    /// List the 18 muscle control units, their fibres and F_max.
+    Muscles(muscles::MusclesArgs),
+    /// Benchmark equilibria and time steps.
+    Bench(bench::BenchArgs),
     /// Formants, bandwidths and vowel audio from an area function.
     Acoustics(acoustics::AcousticsArgs),
     /// Import a hexahedral mesh (.node/.elem) and report degenerate and near-inverted elements.
@@ -23,6 +36,9 @@ pub enum Command {
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match &cli.command {
+        Command::Simulate(a) => simulate::run(a),
+        Command::Muscles(a) => muscles::run(a),
+        Command::Bench(a) => bench::run(a),
         Command::Acoustics(a) => acoustics::run(a),
         Command::Mesh(a) => mesh::run(a),
     };

@@ -1,2 +1,5 @@
 //! Speakers: anatomy files, the mesher, importers of foreign meshes.
+pub mod anatomy;
 pub mod mesh;
+pub mod mesher;
+pub mod surfaces;

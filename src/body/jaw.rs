@@ -1,0 +1,63 @@
+//! The jaw hinge joint: one rotational DOF θ (thesis §2.3.3: hinge-like opening only).
+//! Passive joint stiffness k (ligaments, capsule and resting tone) about the rest angle, a preload
+//! that holds the jaw's own weight at rest (tonic closer activity), and a unilateral teeth stop
+//! at θ_min so that JC closes the mouth until the incisors meet and no further.
+use crate::effect::{Effect, EvalCtx, EvalError};
+use crate::system::assembly::{Assembly, PatternBuilder};
+
+pub struct JawHingeEffect {
+    pub dof: usize,
+    /// Rotational stiffness, N·m/rad.
+    pub stiffness: f64,
+    /// Constant closing torque balancing the jaw's weight at θ = 0, N·m (sign: +θ opens).
+    pub preload: f64,
+    /// Teeth contact angle (rad) and its stiffness (N·m/rad), active only for θ < θ_min.
+    pub theta_min: f64,
+    pub stop_stiffness: f64,
+    slot: usize,
+}
+
+impl JawHingeEffect {
+    pub fn new(
+        dof: usize,
+        stiffness: f64,
+        preload: f64,
+        theta_min: f64,
+        stop_stiffness: f64,
+    ) -> Self {
+        JawHingeEffect {
+            dof,
+            stiffness,
+            preload,
+            theta_min,
+            stop_stiffness,
+            slot: 0,
+        }
+    }
+}
+
+impl Effect for JawHingeEffect {
+    fn name(&self) -> String {
+        "jaw hinge".into()
+    }
+    fn declare(&mut self, pb: &mut PatternBuilder) {
+        self.slot = pb.dof_slot(self.dof, self.dof);
+    }
+    fn evaluate(&mut self, ctx: &EvalCtx, asm: &mut Assembly) -> Result<(), EvalError> {
+        let th = ctx.q[self.dof];
+        let mut tau = -self.stiffness * th - self.preload;
+        let mut k = self.stiffness;
+        asm.energy += 0.5 * self.stiffness * th * th + self.preload * th;
+        let pen = self.theta_min - th;
+        if pen > 0.0 {
+            tau += self.stop_stiffness * pen;
+            k += self.stop_stiffness;
+            asm.energy += 0.5 * self.stop_stiffness * pen * pen;
+        }
+        asm.add_dof_force(self.dof, tau);
+        if asm.want_stiffness {
+            asm.add_dof_block(self.slot, k);
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,116 @@
+//! `glossa bench`: what equilibria and time steps cost (one thread), per mesh level.
+use crate::error::Result;
+use crate::model::Model;
+use crate::muscle::units::N_UNITS;
+use crate::sim::Simulator;
+use crate::system::build::EffectOptions;
+use clap::Args;
+use serde_json::{json, Value};
+use std::time::Instant;
+
+/// Benchmark static equilibria and dynamic steps (single thread).
+///
+/// Example: glossa bench --json
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    /// Mesh levels to measure.
+    #[arg(long, value_delimiter = ',', default_value = "1,2")]
+    pub levels: Vec<u32>,
+    #[arg(long)]
+    pub json: bool,
+}
+
+fn stats(mut v: Vec<f64>) -> Value {
+    v.sort_by(f64::total_cmp);
+    let med = v[v.len() / 2];
+    json!({"median": med, "max": v[v.len() - 1], "n": v.len()})
+}
+
+/// The patterns timed: each unit alone at 0.2, plus three mixtures.
+pub fn bench_patterns() -> Vec<[f64; N_UNITS]> {
+    let mut pats = Vec::new();
+    for u in 0..N_UNITS {
+        let mut a = [0.0; N_UNITS];
+        a[u] = 0.2;
+        pats.push(a);
+    }
+    for mix in [
+        [(2, 0.3), (15, 0.2)],
+        [(3, 0.2), (16, 0.3)],
+        [(4, 0.2), (5, 0.1)],
+    ] {
+        let mut a = [0.0; N_UNITS];
+        for (u, v) in mix {
+            a[u] = v;
+        }
+        pats.push(a);
+    }
+    pats
+}
+
+pub fn bench_level(level: u32) -> Result<Value> {
+    let model = Model::default_model(level)?;
+    let n_el = model.elements.len();
+    let mut sim = Simulator::new(model, &EffectOptions::default());
+    let rest = sim.rest_q();
+    let mut times = Vec::new();
+    let mut iters = Vec::new();
+    for a in bench_patterns() {
+        sim.q = rest.clone();
+        let t0 = Instant::now();
+        let st = sim.equilibrate(&a, 0.0)?;
+        times.push(t0.elapsed().as_secs_f64() * 1e3);
+        iters.push(st.iterations as f64);
+    }
+    // Dynamics: settle at rest, then 200 ms of GGp = 0.3 at dt = 5 ms.
+    sim.q = rest.clone();
+    sim.equilibrate(&[0.0; N_UNITS], 0.0)?;
+    let mut a = [0.0; N_UNITS];
+    a[2] = 0.3;
+    let mut st = sim.start_dynamic(&a, 0.0)?;
+    let mut steps = Vec::new();
+    for _ in 0..40 {
+        let t0 = Instant::now();
+        sim.step(&mut st, &a, 0.005)?;
+        steps.push(t0.elapsed().as_secs_f64() * 1e3);
+    }
+    let mut sorted = steps.clone();
+    sorted.sort_by(f64::total_cmp);
+    let med = sorted[sorted.len() / 2];
+    let total: f64 = steps.iter().sum();
+    Ok(json!({
+        "level": level,
+        "elements": n_el,
+        "dofs": sim.system.n_dofs(),
+        "static_equilibrium_ms": stats(times),
+        "newton_iterations": stats(iters),
+        "dynamic_step_ms": {"median": med, "max": sorted[sorted.len() - 1]},
+        "realtime_factor_dt5ms": 200.0 / total,
+    }))
+}
+
+pub fn run(args: &BenchArgs) -> Result<()> {
+    let mut levels = Vec::new();
+    for &l in &args.levels {
+        levels.push(bench_level(l)?);
+    }
+    let first = levels.first().cloned().unwrap_or(json!({}));
+    let out = json!({
+        "static_equilibrium_ms": first["static_equilibrium_ms"],
+        "dynamic_step_ms": first["dynamic_step_ms"],
+        "realtime_factor_dt5ms": first["realtime_factor_dt5ms"],
+        "levels": levels,
+    });
+    if args.json {
+        println!("{out}");
+    } else {
+        for l in out["levels"].as_array().unwrap() {
+            println!(
+                "level {} ({} elements, {} dofs): static equilibrium median {:.2} ms (max {:.2}), dynamic step median {:.2} ms, {:.2}× real time at dt = 5 ms",
+                l["level"], l["elements"], l["dofs"], l["static_equilibrium_ms"]["median"].as_f64().unwrap(), l["static_equilibrium_ms"]["max"].as_f64().unwrap(),
+                l["dynamic_step_ms"]["median"].as_f64().unwrap(), l["realtime_factor_dt5ms"].as_f64().unwrap()
+            );
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,201 @@
+//! `glossa simulate`: one activation pattern to equilibrium (static Newton or dynamic settling).
+use crate::error::{GlossaError, Result};
+use crate::model::Model;
+use crate::muscle::units::{parse_activations, N_UNITS, UNIT_NAMES};
+use crate::sim::Simulator;
+use crate::solve::dynamic::Integrator;
+use crate::solve::statics::inf_norm;
+use crate::system::build::{EffectOptions, Incompressibility, MaterialKind};
+use clap::{Args, ValueEnum};
+use serde_json::json;
+use std::time::Instant;
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum Mode {
+    Static,
+    Dynamic,
+}
+
+/// Drive the default speaker to equilibrium under one activation pattern.
+///
+/// Examples:
+///   glossa simulate --act GGp=0.3,MH=0.1
+///   glossa simulate --act JO=0.5 --mode dynamic --duration 0.2 --dt 0.005 --json
+#[derive(Debug, Args)]
+pub struct SimulateArgs {
+    /// Activations UNIT=VALUE separated by commas, each in [0, 1]; units not named are 0.
+    #[arg(long, default_value = "GGp=0.2,MH=0.1")]
+    pub act: String,
+    #[arg(long, value_enum, default_value = "static")]
+    pub mode: Mode,
+    /// Simulated time of a dynamic run (s).
+    #[arg(long, default_value_t = 0.2)]
+    pub duration: f64,
+    /// Time step of a dynamic run (s).
+    #[arg(long, default_value_t = 0.005)]
+    pub dt: f64,
+    #[arg(long, value_enum, default_value = "trapezoidal")]
+    pub integrator: IntegratorArg,
+    /// Mesh level: 1 = 240 elements; each level halves the spacing.
+    #[arg(long, default_value_t = 1)]
+    pub level: u32,
+    #[arg(long, value_enum, default_value = "neo-hookean")]
+    pub material: MaterialArg,
+    #[arg(long, value_enum, default_value = "mixed-up")]
+    pub incompressibility: IncompArg,
+    /// Poisson ratio (overrides the speaker's 0.49).
+    #[arg(long)]
+    pub poisson: Option<f64>,
+    /// Switch gravity off.
+    #[arg(long)]
+    pub no_gravity: bool,
+    /// Print one JSON object instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum IntegratorArg {
+    Trapezoidal,
+    BackwardEuler,
+}
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum MaterialArg {
+    NeoHookean,
+    MooneyRivlin,
+    Linear,
+}
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum IncompArg {
+    MixedUp,
+    Penalty,
+    None,
+}
+
+impl SimulateArgs {
+    pub fn effect_options(&self) -> Result<EffectOptions> {
+        if let Some(nu) = self.poisson {
+            if !(nu > -1.0 && nu < 0.5) {
+                return Err(GlossaError::Invalid(format!(
+                    "--poisson {nu}: must lie in (-1, 0.5)"
+                )));
+            }
+        }
+        Ok(EffectOptions {
+            material: match self.material {
+                MaterialArg::NeoHookean => MaterialKind::NeoHookean,
+                MaterialArg::MooneyRivlin => MaterialKind::MooneyRivlin,
+                MaterialArg::Linear => MaterialKind::Linear,
+            },
+            incompressibility: match self.incompressibility {
+                IncompArg::MixedUp => Incompressibility::MixedUp,
+                IncompArg::Penalty => Incompressibility::Penalty,
+                IncompArg::None => Incompressibility::None,
+            },
+            poisson: self.poisson,
+            gravity: !self.no_gravity,
+            ..Default::default()
+        })
+    }
+}
+
+pub fn run(args: &SimulateArgs) -> Result<()> {
+    let act =
+        parse_activations(&args.act).map_err(|m| GlossaError::Invalid(format!("--act: {m}")))?;
+    if !(args.dt > 0.0 && args.dt.is_finite()) || args.dt > 0.05 {
+        return Err(GlossaError::Invalid(format!(
+            "--dt {}: must lie in (0, 0.05] s",
+            args.dt
+        )));
+    }
+    if !(args.duration > 0.0 && args.duration.is_finite()) || args.duration > 10.0 {
+        return Err(GlossaError::Invalid(format!(
+            "--duration {}: must lie in (0, 10] s",
+            args.duration
+        )));
+    }
+    let opts = args.effect_options()?;
+    let model = Model::default_model(args.level)?;
+    let mut sim = Simulator::new(model, &opts);
+    let t0 = Instant::now();
+    let (iterations, residual) = match args.mode {
+        Mode::Static => {
+            let st = sim.equilibrate(&act, 0.0)?;
+            (st.iterations, st.residual)
+        }
+        Mode::Dynamic => {
+            sim.stepping.integrator = match args.integrator {
+                IntegratorArg::Trapezoidal => Integrator::Trapezoidal,
+                IntegratorArg::BackwardEuler => Integrator::BackwardEuler,
+            };
+            // Settle at rest first, then switch the pattern on at t = 0.
+            sim.equilibrate(&[0.0; N_UNITS], 0.0)?;
+            let mut st = sim.start_dynamic(&act, 0.0)?;
+            let steps = (args.duration / args.dt).round().max(1.0) as usize;
+            let mut its = 0;
+            for _ in 0..steps {
+                its += sim.step(&mut st, &act, args.dt)?.newton_iterations;
+            }
+            let mut ev = sim.system.new_eval();
+            sim.system
+                .evaluate(&st.q, &act, st.t, false, &mut ev)
+                .map_err(|e| crate::solve::statics::eval_error(e, "final state"))?;
+            (its, inf_norm(&ev.force))
+        }
+    };
+    let wall_ms = t0.elapsed().as_secs_f64() * 1e3;
+    let posture = sim.posture();
+    if posture.to_vec().iter().any(|v| !v.is_finite()) {
+        return Err(GlossaError::Solver("non-finite posture".into()));
+    }
+    let acts: serde_json::Map<String, serde_json::Value> = UNIT_NAMES
+        .iter()
+        .zip(act.iter())
+        .map(|(n, a)| (n.to_string(), json!(a)))
+        .collect();
+    if args.json {
+        let out = json!({
+            "posture_cm": posture.0,
+            "jaw_angle_deg": sim.jaw_angle_deg(),
+            "solver": {"iterations": iterations, "residual": residual, "wall_ms": wall_ms},
+            "mode": format!("{:?}", args.mode).to_lowercase(),
+            "level": args.level,
+            "activations": acts,
+            "effects": sim.effect_stats(),
+        });
+        println!("{out}");
+    } else {
+        println!(
+            "glossa simulate — level {} ({} elements), {:?}",
+            args.level,
+            sim.model.elements.len(),
+            args.mode
+        );
+        let active: Vec<String> = UNIT_NAMES
+            .iter()
+            .zip(act.iter())
+            .filter(|(_, a)| **a > 0.0)
+            .map(|(n, a)| format!("{n}={a}"))
+            .collect();
+        println!(
+            "activations: {}",
+            if active.is_empty() {
+                "none".into()
+            } else {
+                active.join(" ")
+            }
+        );
+        println!("posture (cm), tip → root, then lower incisor:");
+        for (i, p) in posture.0.iter().enumerate() {
+            let label = if i == 11 {
+                "incisor".to_string()
+            } else {
+                format!("T{}", i + 1)
+            };
+            println!("  {label:>7}  x = {:+7.3}  y = {:+7.3}", p[0], p[1]);
+        }
+        println!("jaw opening: {:+.3}°", sim.jaw_angle_deg());
+        println!("solver: {iterations} iterations, residual {residual:.2e}, {wall_ms:.1} ms");
+    }
+    Ok(())
+}

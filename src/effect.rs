@@ -1,0 +1,42 @@
+//! One physical effect = one component behind this trait (after ArtiSynth's `ForceEffector`):
+//! declare the blocks it touches once, then add its forces, energy and stiffness at a state.
+//! A scene builds only the effects it names; an effect not in the list costs nothing.
+use crate::muscle::units::N_UNITS;
+use crate::system::assembly::{Assembly, PatternBuilder};
+use nalgebra::Vector3;
+
+/// What an effect may read while it evaluates.
+pub struct EvalCtx<'a> {
+    /// Current positions of all points (nodes first, then body points), metres.
+    pub x: &'a [Vector3<f64>],
+    /// Generalized coordinates (θ of the jaw, hyoid translation, free nodes).
+    pub q: &'a [f64],
+    /// Activation of each control unit in [0, 1].
+    pub activations: &'a [f64; N_UNITS],
+    /// Simulated time, s.
+    pub time: f64,
+}
+
+/// Why an evaluation could not be completed (the solver cuts its step and retries).
+#[derive(Debug, Clone)]
+pub enum EvalError {
+    /// An element's Jacobian determinant reached ≤ 0 (element index, smallest det F).
+    Inverted { element: usize, det: f64 },
+}
+
+pub trait Effect: Send {
+    /// A short name for statistics (e.g. "tissue", "muscle GGp", "gravity").
+    fn name(&self) -> String;
+    /// Register every point pair / coordinate pair whose stiffness block this effect writes.
+    fn declare(&mut self, pattern: &mut PatternBuilder);
+    /// Add forces and energy, and stiffness blocks when `asm.want_stiffness`.
+    fn evaluate(&mut self, ctx: &EvalCtx, asm: &mut Assembly) -> Result<(), EvalError>;
+    /// Part of the FEM stiffness K_F that Rayleigh damping β K_F uses (thesis Eq. 2.10).
+    fn is_fem(&self) -> bool {
+        false
+    }
+    /// Whether its stiffness keeps the system symmetric (all built-in effects do).
+    fn symmetric(&self) -> bool {
+        true
+    }
+}

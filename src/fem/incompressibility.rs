@@ -1,0 +1,107 @@
+//! Mixed u–P incompressibility with one pressure per element (Q1P0), statically condensed:
+//! the element pressure p_e = U'(J̄_e) with J̄_e = v_e / V_e (mean dilatation, Simo–Taylor–Pister
+//! 1985). Condensation leaves a symmetric system in the displacements only, so ν → 0.4999 does
+//! not lock the way Gauss-point penalties do.
+use super::hex8::Hex8Ref;
+use super::material::Volumetric;
+use super::tissue::{declare_elements, scatter_element};
+use crate::effect::{Effect, EvalCtx, EvalError};
+use crate::system::assembly::{Assembly, PatternBuilder, SlotRef};
+use nalgebra::{Matrix3, Vector3};
+use std::sync::Arc;
+
+pub struct MeanDilatationEffect {
+    pub elements: Arc<Vec<Hex8Ref>>,
+    pub law: Volumetric,
+    slots: Vec<[SlotRef; 36]>,
+    /// Element pressures p_e (Pa) from the last evaluation, for read-out.
+    pub pressures: Vec<f64>,
+    /// Element dilatations J̄_e from the last evaluation.
+    pub dilatations: Vec<f64>,
+}
+
+impl MeanDilatationEffect {
+    pub fn new(elements: Arc<Vec<Hex8Ref>>, law: Volumetric) -> Self {
+        let n = elements.len();
+        MeanDilatationEffect {
+            elements,
+            law,
+            slots: Vec::new(),
+            pressures: vec![0.0; n],
+            dilatations: vec![1.0; n],
+        }
+    }
+}
+
+impl Effect for MeanDilatationEffect {
+    fn name(&self) -> String {
+        "incompressibility (u-P, Q1P0)".into()
+    }
+    fn declare(&mut self, pb: &mut PatternBuilder) {
+        self.slots = declare_elements(&self.elements, pb);
+    }
+    fn is_fem(&self) -> bool {
+        true
+    }
+    fn evaluate(&mut self, ctx: &EvalCtx, asm: &mut Assembly) -> Result<(), EvalError> {
+        let want_k = asm.want_stiffness;
+        for (ei, e) in self.elements.iter().enumerate() {
+            let x: [Vector3<f64>; 8] = std::array::from_fn(|a| ctx.x[e.nodes[a]]);
+            // v = Σ_q w_q J_q ; dv/dx_a = Σ_q w_q J_q ∇_x N_a
+            let mut vol = 0.0;
+            let mut dv = [Vector3::zeros(); 8];
+            let mut spatial = [[Vector3::zeros(); 8]; 8];
+            let mut wj = [0.0; 8];
+            for q in 0..8 {
+                let f = e.deformation_gradient(&x, q);
+                let j = f.determinant();
+                if j <= 0.0 || !j.is_finite() {
+                    return Err(EvalError::Inverted {
+                        element: ei,
+                        det: j,
+                    });
+                }
+                let finv_t = f
+                    .try_inverse()
+                    .unwrap_or_else(Matrix3::identity)
+                    .transpose();
+                let w = e.weights[q] * j;
+                wj[q] = w;
+                vol += w;
+                for a in 0..8 {
+                    let gx = finv_t * e.grads[q][a];
+                    spatial[q][a] = gx;
+                    dv[a] += w * gx;
+                }
+            }
+            let v0 = e.volume;
+            let jbar = vol / v0;
+            let (u, u1, u2) = self.law.u(jbar);
+            self.pressures[ei] = u1;
+            self.dilatations[ei] = jbar;
+            asm.energy += v0 * u;
+            let mut forces = [Vector3::zeros(); 8];
+            for a in 0..8 {
+                forces[a] = -u1 * dv[a];
+            }
+            let mut kb = [Matrix3::zeros(); 36];
+            if want_k {
+                // K_ab = U''/V (dv_a)(dv_b)ᵀ + U' Σ_q w J [∇N_a ⊗ ∇N_b − ∇N_b ⊗ ∇N_a]  (ik-indexed)
+                let mut s = 0;
+                for a in 0..8 {
+                    for b in a..8 {
+                        let mut blk = (u2 / v0) * dv[a] * dv[b].transpose();
+                        for q in 0..8 {
+                            let (ga, gb) = (spatial[q][a], spatial[q][b]);
+                            blk += (u1 * wj[q]) * (ga * gb.transpose() - gb * ga.transpose());
+                        }
+                        kb[s] = blk;
+                        s += 1;
+                    }
+                }
+            }
+            scatter_element(e, &self.slots[ei], &forces, &kb, want_k, asm);
+        }
+        Ok(())
+    }
+}

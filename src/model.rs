@@ -1,0 +1,305 @@
+//! `Model`: rest geometry and parameters of one speaker at one mesh level (immutable). Built from
+//! a speaker file by the mesher; everything downstream (systems, solvers, posture) reads it.
+use crate::error::GlossaError;
+use crate::error::Result;
+use crate::fem::hex8::Hex8Ref;
+use crate::muscle::effect::{Fibre, FibrePoint};
+use crate::muscle::units::{unit_index, N_UNITS};
+use crate::speaker::anatomy::{PathPoint, Speaker};
+use crate::speaker::mesh::TriSurface;
+use crate::speaker::mesher::{TongueMesh, CM};
+use crate::speaker::surfaces::{merge, sweep};
+use crate::system::points::{DofLayout, Hinge, PointKind, Points};
+use nalgebra::Vector3;
+use std::sync::Arc;
+
+pub const BONE_DENSITY: f64 = 2000.0;
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Body {
+    Jaw,
+    Hyoid,
+    Fixed,
+}
+
+pub struct Model {
+    pub speaker: Speaker,
+    pub level: u32,
+    pub tongue: TongueMesh,
+    pub elements: Arc<Vec<Hex8Ref>>,
+    pub points: Points,
+    pub n_nodes: usize,
+    /// Fibres of each control unit (empty where the speaker defines none).
+    pub units: Vec<Vec<Fibre>>,
+    /// Point indices of the 12 posture points (11 tongue, then the lower incisor).
+    pub posture_points: [usize; 12],
+    pub jaw_com: usize,
+    pub hyoid_com: usize,
+    pub jaw_mass: f64,
+    pub hyoid_mass: f64,
+    /// Extra rotational inertia of the mandible about its centre of mass (kg m²).
+    pub jaw_extra_inertia: f64,
+    /// Closing torque that balances the jaw's weight at θ = 0 (N m).
+    pub hinge_preload: f64,
+    pub wall: TriSurface,
+    pub jaw_surface: TriSurface,
+    pub tongue_volume: f64,
+}
+
+fn v2(p: [f64; 2], z: f64) -> Vector3<f64> {
+    Vector3::new(p[0], p[1], z) * CM
+}
+
+impl Model {
+    pub fn default_model(level: u32) -> Result<Model> {
+        Model::build(Speaker::default_speaker(), level)
+    }
+
+    pub fn build(speaker: Speaker, level: u32) -> Result<Model> {
+        let tongue = TongueMesh::build(&speaker.tongue, level)?;
+        let n_nodes = tongue.mesh.n_nodes();
+        let mut elements = Vec::with_capacity(tongue.mesh.n_elements());
+        for (e, h) in tongue.mesh.hexes.iter().enumerate() {
+            let el = Hex8Ref::new(*h, &tongue.mesh.nodes)
+                .map_err(|det| GlossaError::Invalid(format!("tongue mesh element {e} is inverted at rest (det J = {det:.3e}); check tongue.surface and attachment")))?;
+            elements.push(el);
+        }
+        let tongue_volume: f64 = elements.iter().map(|e| e.volume).sum();
+        // Node kinds: GG origin (r = 0) on the jaw; floor nodes near the hyoid on the hyoid.
+        let [h0, h1] = speaker.tongue.hyoid_attachment;
+        let mut kinds = Vec::with_capacity(n_nodes);
+        let mut n_free = 0;
+        for n in 0..n_nodes {
+            let [s, r, _] = tongue.param(n);
+            let k = if r == 0.0 {
+                PointKind::Jaw
+            } else if s >= 1.0 - 1e-12 && r >= h0 - 1e-9 && r <= h1 + 1e-9 {
+                PointKind::Hyoid
+            } else {
+                n_free += 1;
+                PointKind::Free {
+                    dof: 3 * (n_free - 1),
+                }
+            };
+            kinds.push(k);
+        }
+        let jaw_dof = 3 * n_free;
+        let hyoid_dof = jaw_dof + 1;
+        let layout = DofLayout {
+            n_dofs: hyoid_dof + 3,
+            jaw: Some(jaw_dof),
+            hyoid: Some(hyoid_dof),
+        };
+        let mut mass = vec![0.0; n_nodes];
+        let rho = speaker.tongue.density;
+        for e in &elements {
+            for &n in &e.nodes {
+                mass[n] += rho * e.volume / 8.0;
+            }
+        }
+        let mut rest = tongue.mesh.nodes.clone();
+        // Body points.
+        let mut body_index: Vec<(Body, Vector3<f64>, usize)> = Vec::new();
+        let mut add_body_point = |body: Body,
+                                  x: Vector3<f64>,
+                                  rest: &mut Vec<Vector3<f64>>,
+                                  kinds: &mut Vec<PointKind>,
+                                  mass: &mut Vec<f64>|
+         -> usize {
+            if let Some(&(_, _, i)) = body_index
+                .iter()
+                .find(|(b, y, _)| *b == body && (y - x).norm() < 1e-9)
+            {
+                return i;
+            }
+            let i = rest.len();
+            rest.push(x);
+            kinds.push(match body {
+                Body::Jaw => PointKind::Jaw,
+                Body::Hyoid => PointKind::Hyoid,
+                Body::Fixed => PointKind::Fixed,
+            });
+            mass.push(0.0);
+            body_index.push((body, x, i));
+            i
+        };
+        let jw = &speaker.jaw;
+        let jaw_mass = BONE_DENSITY * jw.volume * 1e-6;
+        let jaw_com = add_body_point(
+            Body::Jaw,
+            v2(jw.centre_of_mass, 0.0),
+            &mut rest,
+            &mut kinds,
+            &mut mass,
+        );
+        mass[jaw_com] = jaw_mass;
+        let hy = &speaker.hyoid;
+        let hyoid_mass = BONE_DENSITY * hy.volume * 1e-6;
+        let hyoid_com = add_body_point(
+            Body::Hyoid,
+            v2(hy.position, 0.0),
+            &mut rest,
+            &mut kinds,
+            &mut mass,
+        );
+        mass[hyoid_com] = hyoid_mass;
+        let incisor = add_body_point(
+            Body::Jaw,
+            v2(jw.incisor, 0.0),
+            &mut rest,
+            &mut kinds,
+            &mut mass,
+        );
+        // Muscle fibres.
+        let mut units: Vec<Vec<Fibre>> = vec![Vec::new(); N_UNITS];
+        for ms in &speaker.muscles {
+            let u = unit_index(&ms.unit).expect("validated");
+            let mut groups: Vec<(Vec<Vec<FibrePoint>>, Option<f64>)> = Vec::new();
+            for fs in &ms.fibres {
+                let mut copies = Vec::new();
+                if let Some(ac) = &fs.across {
+                    for &s in &ac.s {
+                        for &r in &ac.r {
+                            let n = tongue.nw - 1;
+                            let pts = (0..=n)
+                                .map(|k| FibrePoint {
+                                    terms: tongue.embed(s, r, -1.0 + 2.0 * k as f64 / n as f64),
+                                })
+                                .collect();
+                            copies.push(pts);
+                        }
+                    }
+                } else {
+                    let ncopies = fs.lateral.len().max(fs.bone_z.len()).max(1);
+                    for c in 0..ncopies {
+                        let w = fs.lateral.get(c).copied().unwrap_or(0.0);
+                        let z = fs.bone_z.get(c).copied().unwrap_or(0.0);
+                        let mut pts: Vec<FibrePoint> = Vec::new();
+                        for (pi, p) in fs.path.iter().enumerate() {
+                            match *p {
+                                PathPoint::T([s, r]) => {
+                                    // Subdivide legs between consecutive tongue points in (s, r).
+                                    if pi > 0 {
+                                        if let PathPoint::T([s0, r0]) = fs.path[pi - 1] {
+                                            let n = fs.n.max(1) * (1usize << (level - 1));
+                                            for k in 1..n {
+                                                let t = k as f64 / n as f64;
+                                                pts.push(FibrePoint {
+                                                    terms: tongue.embed(
+                                                        s0 + (s - s0) * t,
+                                                        r0 + (r - r0) * t,
+                                                        w,
+                                                    ),
+                                                });
+                                            }
+                                        }
+                                    }
+                                    pts.push(FibrePoint {
+                                        terms: tongue.embed(s, r, w),
+                                    });
+                                }
+                                PathPoint::Jaw(xy) => pts.push(FibrePoint::at(add_body_point(
+                                    Body::Jaw,
+                                    v2(xy, z),
+                                    &mut rest,
+                                    &mut kinds,
+                                    &mut mass,
+                                ))),
+                                PathPoint::Hyoid(xy) => pts.push(FibrePoint::at(add_body_point(
+                                    Body::Hyoid,
+                                    v2(xy, z),
+                                    &mut rest,
+                                    &mut kinds,
+                                    &mut mass,
+                                ))),
+                                PathPoint::Fixed(xy) => pts.push(FibrePoint::at(add_body_point(
+                                    Body::Fixed,
+                                    v2(xy, z),
+                                    &mut rest,
+                                    &mut kinds,
+                                    &mut mass,
+                                ))),
+                            }
+                        }
+                        copies.push(pts);
+                    }
+                }
+                groups.push((copies, fs.fmax));
+            }
+            // F_max: fibres with their own value carry it (split over copies); the unit's value is
+            // split over all remaining fibre copies.
+            let n_rest: usize = groups
+                .iter()
+                .filter(|g| g.1.is_none())
+                .map(|g| g.0.len())
+                .sum();
+            for (copies, fmax) in groups {
+                let nc = copies.len().max(1) as f64;
+                let per = match fmax {
+                    Some(f) => f / nc,
+                    None => {
+                        ms.fmax.ok_or_else(|| {
+                            GlossaError::Invalid(format!(
+                                "muscle {}: no fmax for the unit or its fibres",
+                                ms.unit
+                            ))
+                        })? / n_rest.max(1) as f64
+                    }
+                };
+                for pts in copies {
+                    units[u].push(Fibre {
+                        points: pts,
+                        fmax: per,
+                    });
+                }
+            }
+        }
+        // Posture points: tongue surface midline nodes at the given fan positions.
+        let mut posture_points = [0usize; 12];
+        for (i, &s) in speaker.posture.tongue_s.iter().enumerate() {
+            let e = tongue.embed(s, 1.0, 0.0);
+            let best = e.iter().max_by(|a, b| a.1.total_cmp(&b.1)).unwrap();
+            posture_points[i] = best.0;
+        }
+        posture_points[11] = incisor;
+        let hinge = Hinge {
+            centre: v2(jw.hinge, 0.0),
+        };
+        let points = Points {
+            rest,
+            kind: kinds,
+            mass,
+            hinge,
+            layout,
+        };
+        // Jaw gravity torque at rest (about +θ): Q = ∂x/∂θ · m g.
+        let g = Vector3::new(0.0, -9.81, 0.0);
+        let hinge_preload = hinge.tangent(&points.rest[jaw_com]).dot(&(g * jaw_mass));
+        let jaw_extra_inertia = jaw_mass * (jw.radius_of_gyration * CM).powi(2);
+        // Surfaces.
+        let w = &speaker.wall;
+        let mut wall = sweep(&w.roof, w.oral_half_width, 4, false);
+        merge(&mut wall, sweep(&w.pharynx, w.pharynx_half_width, 4, false));
+        merge(&mut wall, sweep(&w.larynx, w.pharynx_half_width, 4, false));
+        let jaw_surface = sweep(&jw.outline, jw.half_width, 4, true);
+        Ok(Model {
+            speaker,
+            level,
+            tongue,
+            elements: Arc::new(elements),
+            points,
+            n_nodes,
+            units,
+            posture_points,
+            jaw_com,
+            hyoid_com,
+            jaw_mass,
+            hyoid_mass,
+            jaw_extra_inertia,
+            hinge_preload,
+            wall,
+            jaw_surface,
+            tongue_volume,
+        })
+    }
+}

@@ -1,0 +1,168 @@
+//! One control unit as one effect: its fibres are chains of points (mesh nodes, points embedded in
+//! elements by trilinear weights, or bone points), each segment a Hill element that carries the
+//! fibre's share of the unit's F_max (Eq. 2.8).
+use super::hill::{sigma_active, sigma_integral, sigma_passive};
+use crate::effect::{Effect, EvalCtx, EvalError};
+use crate::system::assembly::{Assembly, PatternBuilder, SlotRef};
+use nalgebra::{Matrix3, Vector3};
+
+/// A point of a fibre: a weighted combination of system points (weights sum to 1).
+#[derive(Debug, Clone)]
+pub struct FibrePoint {
+    pub terms: Vec<(usize, f64)>,
+}
+
+impl FibrePoint {
+    pub fn at(p: usize) -> Self {
+        FibrePoint {
+            terms: vec![(p, 1.0)],
+        }
+    }
+    #[inline]
+    pub fn position(&self, x: &[Vector3<f64>]) -> Vector3<f64> {
+        self.terms.iter().map(|&(p, w)| x[p] * w).sum()
+    }
+}
+
+#[derive(Debug, Clone)]
+pub struct Fibre {
+    pub points: Vec<FibrePoint>,
+    /// F_max carried by this fibre (N).
+    pub fmax: f64,
+}
+
+#[derive(Debug, Clone)]
+struct Segment {
+    fibre: usize,
+    a: usize,
+    b: usize,
+    l0: f64,
+    /// Union of the nodes of both ends with signed weights (+ for end a, − for end b).
+    nodes: Vec<(usize, f64)>,
+    slots: Vec<SlotRef>,
+}
+
+/// Read-out of one segment after an evaluation.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct SegmentState {
+    pub strain: f64,
+    pub tension: f64,
+}
+
+pub struct MuscleUnitEffect {
+    pub unit: usize,
+    pub name: String,
+    pub fibres: Vec<Fibre>,
+    segments: Vec<Segment>,
+    pub state: Vec<SegmentState>,
+}
+
+impl MuscleUnitEffect {
+    /// Build from fibres; `rest` gives rest positions of all points to fix each l0.
+    pub fn new(unit: usize, name: &str, fibres: Vec<Fibre>, rest: &[Vector3<f64>]) -> Self {
+        let mut segments = Vec::new();
+        for (fi, f) in fibres.iter().enumerate() {
+            for s in 0..f.points.len().saturating_sub(1) {
+                let (pa, pb) = (&f.points[s], &f.points[s + 1]);
+                let l0 = (pb.position(rest) - pa.position(rest)).norm();
+                if l0 < 1e-9 {
+                    continue;
+                }
+                let mut nodes: Vec<(usize, f64)> = Vec::new();
+                for &(p, w) in &pa.terms {
+                    merge(&mut nodes, p, w);
+                }
+                for &(p, w) in &pb.terms {
+                    merge(&mut nodes, p, -w);
+                }
+                nodes.retain(|&(_, w)| w.abs() > 1e-14);
+                segments.push(Segment {
+                    fibre: fi,
+                    a: s,
+                    b: s + 1,
+                    l0,
+                    nodes,
+                    slots: Vec::new(),
+                });
+            }
+        }
+        let n = segments.len();
+        MuscleUnitEffect {
+            unit,
+            name: name.to_string(),
+            fibres,
+            segments,
+            state: vec![SegmentState::default(); n],
+        }
+    }
+
+    pub fn n_segments(&self) -> usize {
+        self.segments.len()
+    }
+    pub fn total_fmax(&self) -> f64 {
+        self.fibres.iter().map(|f| f.fmax).sum()
+    }
+}
+
+fn merge(nodes: &mut Vec<(usize, f64)>, p: usize, w: f64) {
+    if let Some(e) = nodes.iter_mut().find(|e| e.0 == p) {
+        e.1 += w;
+    } else {
+        nodes.push((p, w));
+    }
+}
+
+impl Effect for MuscleUnitEffect {
+    fn name(&self) -> String {
+        format!("muscle {}", self.name)
+    }
+    fn is_fem(&self) -> bool {
+        // Muscle fibres live inside the FEM model (ArtiSynth's FemMuscleModel); damping sees them.
+        true
+    }
+    fn declare(&mut self, pb: &mut PatternBuilder) {
+        for s in &mut self.segments {
+            s.slots.clear();
+            for i in 0..s.nodes.len() {
+                for j in i..s.nodes.len() {
+                    s.slots.push(pb.slot(s.nodes[i].0, s.nodes[j].0));
+                }
+            }
+        }
+    }
+    fn evaluate(&mut self, ctx: &EvalCtx, asm: &mut Assembly) -> Result<(), EvalError> {
+        let act = ctx.activations[self.unit];
+        for (si, s) in self.segments.iter().enumerate() {
+            let f = &self.fibres[s.fibre];
+            let d = f.points[s.b].position(ctx.x) - f.points[s.a].position(ctx.x);
+            let l = d.norm().max(1e-12);
+            let u = d / l;
+            let e = (l - s.l0) / s.l0;
+            let (sa, dsa) = sigma_active(e);
+            let (sp, dsp) = sigma_passive(e);
+            let t = f.fmax * (act * sa + sp);
+            let dt = f.fmax * (act * dsa + dsp) / s.l0;
+            self.state[si] = SegmentState {
+                strain: e,
+                tension: t,
+            };
+            asm.energy += f.fmax * s.l0 * sigma_integral(e, act);
+            // Force on end a: +T u (toward b); on end b: −T u. Node weights carry the sign.
+            for &(p, w) in &s.nodes {
+                asm.add_force(p, (w * t) * u);
+            }
+            if asm.want_stiffness {
+                let uu = u * u.transpose();
+                let k: Matrix3<f64> = dt * uu + (t / l) * (Matrix3::identity() - uu);
+                let mut n = 0;
+                for i in 0..s.nodes.len() {
+                    for j in i..s.nodes.len() {
+                        asm.add_block(s.slots[n], &(k * (s.nodes[i].1 * s.nodes[j].1)));
+                        n += 1;
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,138 @@
+//! The engine API every consumer uses (CLI, controllers, views): a model, the chosen effects and
+//! solvers behind one handle. `Plant` answers "given activations, where does the model come to
+//! rest?" — statically (Newton) or by dynamic settling — so callers can swap one for the other.
+use crate::error::Result;
+use crate::model::Model;
+use crate::muscle::units::N_UNITS;
+use crate::posture::Posture;
+use crate::solve::dynamic::{DynState, DynamicSolver, StepOptions, StepStats};
+use crate::solve::statics::{NewtonOptions, SolveStats, StaticSolver};
+use crate::system::build::{build_system, EffectOptions};
+use crate::system::{EffectStats, System};
+use nalgebra::Vector3;
+
+pub struct Simulator {
+    pub model: Model,
+    pub system: System,
+    pub statics: StaticSolver,
+    pub dynamics: DynamicSolver,
+    pub newton: NewtonOptions,
+    pub stepping: StepOptions,
+    /// Current configuration.
+    pub q: Vec<f64>,
+}
+
+/// Plain-data picture of the state for views (TUI, recordings, JSON).
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct Snapshot {
+    pub time: f64,
+    pub posture_cm: Posture,
+    pub jaw_angle_deg: f64,
+    pub hyoid_cm: [f64; 3],
+    pub activations: [f64; N_UNITS],
+}
+
+impl Simulator {
+    pub fn new(model: Model, opts: &EffectOptions) -> Simulator {
+        let system = build_system(&model, opts);
+        let statics = StaticSolver::new(&system);
+        let dynamics = DynamicSolver::new(&system);
+        let q = model.points.rest_q();
+        Simulator {
+            model,
+            system,
+            statics,
+            dynamics,
+            newton: NewtonOptions::default(),
+            stepping: StepOptions::default(),
+            q,
+        }
+    }
+
+    pub fn rest_q(&self) -> Vec<f64> {
+        self.model.points.rest_q()
+    }
+
+    /// Static equilibrium from the current configuration.
+    pub fn equilibrate(&mut self, act: &[f64; N_UNITS], time: f64) -> Result<SolveStats> {
+        let mut q = std::mem::take(&mut self.q);
+        let r = self
+            .statics
+            .solve(&mut self.system, &mut q, act, time, &self.newton);
+        self.q = q;
+        r
+    }
+
+    /// Start a dynamic run from the current configuration at rest.
+    pub fn start_dynamic(&mut self, act: &[f64; N_UNITS], t: f64) -> Result<DynState> {
+        self.dynamics
+            .start(&mut self.system, self.q.clone(), act, t)
+    }
+
+    pub fn step(&mut self, st: &mut DynState, act: &[f64; N_UNITS], dt: f64) -> Result<StepStats> {
+        let r = self
+            .dynamics
+            .step(&mut self.system, st, act, dt, &self.stepping)?;
+        self.q.clone_from(&st.q);
+        Ok(r)
+    }
+
+    pub fn positions(&self) -> Vec<Vector3<f64>> {
+        self.system.positions(&self.q)
+    }
+
+    pub fn posture(&self) -> Posture {
+        Posture::from_points(&self.positions(), &self.model.posture_points)
+    }
+
+    pub fn jaw_angle_deg(&self) -> f64 {
+        self.model
+            .points
+            .layout
+            .jaw
+            .map(|j| self.q[j].to_degrees())
+            .unwrap_or(0.0)
+    }
+
+    pub fn snapshot(&self, time: f64, act: &[f64; N_UNITS]) -> Snapshot {
+        let h = self
+            .model
+            .points
+            .layout
+            .hyoid
+            .map(|h| {
+                [
+                    self.q[h] * 100.0,
+                    self.q[h + 1] * 100.0,
+                    self.q[h + 2] * 100.0,
+                ]
+            })
+            .unwrap_or([0.0; 3]);
+        Snapshot {
+            time,
+            posture_cm: self.posture(),
+            jaw_angle_deg: self.jaw_angle_deg(),
+            hyoid_cm: h,
+            activations: *act,
+        }
+    }
+
+    pub fn effect_stats(&self) -> &[EffectStats] {
+        &self.system.stats
+    }
+
+    /// Current tongue volume (m³), from the element Gauss points.
+    pub fn tongue_volume(&self) -> f64 {
+        let x = self.positions();
+        self.model
+            .elements
+            .iter()
+            .map(|e| {
+                let xe: [Vector3<f64>; 8] = std::array::from_fn(|a| x[e.nodes[a]]);
+                (0..8)
+                    .map(|g| e.weights[g] * e.deformation_gradient(&xe, g).determinant())
+                    .sum::<f64>()
+            })
+            .sum()
+    }
+}

@@ -1,0 +1,242 @@
+//! Implicit dynamics M q̈ + D q̇ = Q(q) with Rayleigh damping D = αM + βK_F (thesis Eq. 2.10):
+//! the trapezoidal rule (Newmark γ = ½, β = ¼, thesis Eq. 2.4–2.5) or backward Euler, each step
+//! solved by Newton iterations on the sparse tangent S = c_F K_F + K_o + c_M M. A step that
+//! cannot be completed (an element inverts, Newton stalls) is retried as two half steps.
+use super::linear::SymSolver;
+use super::statics::{eval_error, inf_norm};
+use crate::error::{GlossaError, Result};
+use crate::muscle::units::N_UNITS;
+use crate::system::assembly::sym_upper_matvec;
+use crate::system::{Eval, System};
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Integrator {
+    Trapezoidal,
+    BackwardEuler,
+}
+
+#[derive(Debug, Clone)]
+pub struct DynState {
+    pub q: Vec<f64>,
+    pub v: Vec<f64>,
+    pub a: Vec<f64>,
+    pub t: f64,
+}
+
+#[derive(Debug, Clone, Copy)]
+pub struct StepOptions {
+    pub integrator: Integrator,
+    /// Newton iterations per step (1 = semi-implicit, as ArtiSynth).
+    pub max_newton: usize,
+    /// Converged when the Newton update is below this (m).
+    pub tol_step: f64,
+    /// How many times a failed step may be halved.
+    pub max_halvings: u32,
+}
+
+impl Default for StepOptions {
+    fn default() -> Self {
+        StepOptions {
+            integrator: Integrator::Trapezoidal,
+            max_newton: 8,
+            tol_step: 1e-9,
+            max_halvings: 4,
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy, Default, serde::Serialize)]
+pub struct StepStats {
+    pub newton_iterations: usize,
+    pub halvings: u32,
+    pub substeps: u32,
+}
+
+pub struct DynamicSolver {
+    pub lin: SymSolver,
+    eval: Eval,
+    s_vals: Vec<f64>,
+    kv: Vec<f64>,
+    r: Vec<f64>,
+}
+
+impl DynamicSolver {
+    pub fn new(sys: &System) -> DynamicSolver {
+        let p = &sys.pattern;
+        DynamicSolver {
+            lin: SymSolver::new(p.n, &p.col_ptr, &p.row_idx),
+            eval: sys.new_eval(),
+            s_vals: vec![0.0; p.nnz()],
+            kv: vec![0.0; p.n],
+            r: vec![0.0; p.n],
+        }
+    }
+
+    /// A state at rest at q with consistent acceleration a = M⁻¹ Q(q).
+    pub fn start(
+        &mut self,
+        sys: &mut System,
+        q: Vec<f64>,
+        act: &[f64; N_UNITS],
+        t: f64,
+    ) -> Result<DynState> {
+        sys.evaluate(&q, act, t, false, &mut self.eval)
+            .map_err(|e| eval_error(e, "dynamic start"))?;
+        let a = self
+            .eval
+            .force
+            .iter()
+            .zip(&sys.mass)
+            .map(|(f, m)| if *m > 0.0 { f / m } else { 0.0 })
+            .collect();
+        let n = q.len();
+        Ok(DynState {
+            q,
+            v: vec![0.0; n],
+            a,
+            t,
+        })
+    }
+
+    /// Advance by dt (subdividing on failure).
+    pub fn step(
+        &mut self,
+        sys: &mut System,
+        st: &mut DynState,
+        act: &[f64; N_UNITS],
+        dt: f64,
+        opt: &StepOptions,
+    ) -> Result<StepStats> {
+        let mut stats = StepStats::default();
+        self.step_rec(sys, st, act, dt, opt, 0, &mut stats)?;
+        Ok(stats)
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn step_rec(
+        &mut self,
+        sys: &mut System,
+        st: &mut DynState,
+        act: &[f64; N_UNITS],
+        dt: f64,
+        opt: &StepOptions,
+        depth: u32,
+        stats: &mut StepStats,
+    ) -> Result<()> {
+        let backup = st.clone();
+        match self.try_step(sys, st, act, dt, opt, stats) {
+            Ok(()) => {
+                stats.substeps += 1;
+                Ok(())
+            }
+            Err(e) => {
+                *st = backup;
+                if depth >= opt.max_halvings {
+                    return Err(GlossaError::Solver(format!(
+                        "dynamic step at t = {:.4} s failed after {} halvings: {e}",
+                        st.t, depth
+                    )));
+                }
+                stats.halvings = stats.halvings.max(depth + 1);
+                self.step_rec(sys, st, act, dt / 2.0, opt, depth + 1, stats)?;
+                self.step_rec(sys, st, act, dt / 2.0, opt, depth + 1, stats)
+            }
+        }
+    }
+
+    fn try_step(
+        &mut self,
+        sys: &mut System,
+        st: &mut DynState,
+        act: &[f64; N_UNITS],
+        h: f64,
+        opt: &StepOptions,
+        stats: &mut StepStats,
+    ) -> Result<()> {
+        let n = st.q.len();
+        let (alpha, beta) = (sys.alpha, sys.beta);
+        let trap = opt.integrator == Integrator::Trapezoidal;
+        // Predictor.
+        let mut q1: Vec<f64> = (0..n)
+            .map(|i| st.q[i] + h * st.v[i] + if trap { 0.5 * h * h * st.a[i] } else { 0.0 })
+            .collect();
+        let t1 = st.t + h;
+        let (cv, cm) = if trap {
+            (2.0 / h, 4.0 / (h * h))
+        } else {
+            (1.0 / h, 1.0 / (h * h))
+        };
+        let vel = |q1: &[f64], i: usize| -> f64 {
+            let dq = q1[i] - st.q[i];
+            if trap {
+                cv * dq - st.v[i]
+            } else {
+                dq / h
+            }
+        };
+        let acc = |q1: &[f64], i: usize| -> f64 {
+            let dq = q1[i] - st.q[i];
+            if trap {
+                cm * dq - 4.0 / h * st.v[i] - st.a[i]
+            } else {
+                (dq / h - st.v[i]) / h
+            }
+        };
+        let mut converged = false;
+        for _ in 0..opt.max_newton.max(1) {
+            sys.evaluate(&q1, act, t1, true, &mut self.eval)
+                .map_err(|e| eval_error(e, "dynamic step"))?;
+            let v1: Vec<f64> = (0..n).map(|i| vel(&q1, i)).collect();
+            let p = &sys.pattern;
+            sym_upper_matvec(n, &p.col_ptr, &p.row_idx, &self.eval.kf, &v1, &mut self.kv);
+            for i in 0..n {
+                let m = sys.mass[i];
+                self.r[i] =
+                    self.eval.force[i] - alpha * m * v1[i] - beta * self.kv[i] - m * acc(&q1, i);
+            }
+            let cf = 1.0 + beta * cv;
+            let cmm = cm + alpha * cv;
+            for k in 0..self.s_vals.len() {
+                self.s_vals[k] = cf * self.eval.kf[k] + self.eval.ko[k];
+            }
+            for d in 0..n {
+                self.s_vals[p.diag_index(d)] += cmm * sys.mass[d];
+            }
+            if !self.lin.factor(&self.s_vals) {
+                return Err(GlossaError::Solver(
+                    "dynamic step: factorisation failed".into(),
+                ));
+            }
+            self.lin.solve(&mut self.r);
+            if !self.r.iter().all(|v| v.is_finite()) {
+                return Err(GlossaError::Solver(
+                    "dynamic step: non-finite update".into(),
+                ));
+            }
+            for i in 0..n {
+                q1[i] += self.r[i];
+            }
+            stats.newton_iterations += 1;
+            if inf_norm(&self.r) < opt.tol_step {
+                converged = true;
+                break;
+            }
+        }
+        // Check the end state is admissible (no inverted element).
+        sys.evaluate(&q1, act, t1, false, &mut self.eval)
+            .map_err(|e| eval_error(e, "dynamic step"))?;
+        if !converged && opt.max_newton > 1 {
+            return Err(GlossaError::Solver(
+                "dynamic step: Newton did not converge".into(),
+            ));
+        }
+        let v1: Vec<f64> = (0..n).map(|i| vel(&q1, i)).collect();
+        let a1: Vec<f64> = (0..n).map(|i| acc(&q1, i)).collect();
+        st.q = q1;
+        st.v = v1;
+        st.a = a1;
+        st.t = t1;
+        Ok(())
+    }
+}

@@ -1,0 +1,4 @@
+//! Solvers: linear algebra (faer), static equilibrium (Newton), implicit dynamics.
+pub mod dynamic;
+pub mod linear;
+pub mod statics;

@@ -1,0 +1,151 @@
+//! Build a `System` from a `Model` and the effects a run asks for. Only named effects are built.
+use super::System;
+use crate::body::forces::{GravityEffect, PointForceEffect};
+use crate::body::hyoid::HyoidSuspensionEffect;
+use crate::body::jaw::JawHingeEffect;
+use crate::effect::Effect;
+use crate::fem::incompressibility::MeanDilatationEffect;
+use crate::fem::material::{IsochoricI1, LinearDeviatoric, Material, Volumetric};
+use crate::fem::tissue::TissueEffect;
+use crate::model::Model;
+use crate::muscle::effect::MuscleUnitEffect;
+use crate::muscle::units::{N_UNITS, UNIT_NAMES};
+use nalgebra::Vector3;
+use std::sync::Arc;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum MaterialKind {
+    NeoHookean,
+    MooneyRivlin,
+    Linear,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Incompressibility {
+    /// Mixed u–P, one pressure per element (Q1P0), condensed.
+    MixedUp,
+    /// Plain bulk penalty at every Gauss point (locks as ν → 0.5).
+    Penalty,
+    None,
+}
+
+/// Which effects a run builds, and their parameters.
+#[derive(Debug, Clone)]
+pub struct EffectOptions {
+    pub material: MaterialKind,
+    pub incompressibility: Incompressibility,
+    /// Overrides the speaker's Poisson ratio.
+    pub poisson: Option<f64>,
+    pub gravity: bool,
+    /// Which units exist (a unit absent here is not built at all).
+    pub units: [bool; N_UNITS],
+    pub jaw_hinge: bool,
+    pub hyoid_suspension: bool,
+    pub damping: bool,
+    /// External point forces: (label, point, force N, on-time s).
+    pub forces: Vec<(String, usize, Vector3<f64>, f64)>,
+}
+
+impl Default for EffectOptions {
+    fn default() -> Self {
+        EffectOptions {
+            material: MaterialKind::NeoHookean,
+            incompressibility: Incompressibility::MixedUp,
+            poisson: None,
+            gravity: true,
+            units: [true; N_UNITS],
+            jaw_hinge: true,
+            hyoid_suspension: true,
+            damping: true,
+            forces: Vec::new(),
+        }
+    }
+}
+
+pub fn build_system(model: &Model, opt: &EffectOptions) -> System {
+    let sp = &model.speaker;
+    let m = &sp.material;
+    let nu = opt.poisson.unwrap_or(m.poisson);
+    let mu = m.young / (2.0 * (1.0 + nu));
+    let material: Arc<dyn Material> = match opt.material {
+        MaterialKind::NeoHookean => Arc::new(IsochoricI1::NeoHookean { mu }),
+        MaterialKind::MooneyRivlin => Arc::new(IsochoricI1::MooneyRivlin {
+            c10: m.c10,
+            c20: m.c20,
+        }),
+        MaterialKind::Linear => Arc::new(LinearDeviatoric { mu }),
+    };
+    let law = Volumetric::from_poisson(material.shear_modulus(), nu);
+    let mut effects: Vec<Box<dyn Effect>> = Vec::new();
+    let penalty = (opt.incompressibility == Incompressibility::Penalty).then_some(law);
+    effects.push(Box::new(TissueEffect::new(
+        model.elements.clone(),
+        material,
+        penalty,
+    )));
+    if opt.incompressibility == Incompressibility::MixedUp {
+        effects.push(Box::new(MeanDilatationEffect::new(
+            model.elements.clone(),
+            law,
+        )));
+    }
+    for u in 0..N_UNITS {
+        if opt.units[u] && !model.units[u].is_empty() {
+            effects.push(Box::new(MuscleUnitEffect::new(
+                u,
+                UNIT_NAMES[u],
+                model.units[u].clone(),
+                &model.points.rest,
+            )));
+        }
+    }
+    let lay = &model.points.layout;
+    if opt.gravity {
+        let masses = (0..model.points.len())
+            .filter(|&p| model.points.mass[p] > 0.0)
+            .map(|p| (p, model.points.mass[p]))
+            .collect();
+        effects.push(Box::new(GravityEffect {
+            g: Vector3::new(0.0, -9.81, 0.0),
+            masses,
+        }));
+    }
+    if let (true, Some(j)) = (opt.jaw_hinge, lay.jaw) {
+        let jw = &sp.jaw;
+        let preload = if opt.gravity {
+            model.hinge_preload
+        } else {
+            0.0
+        };
+        effects.push(Box::new(JawHingeEffect::new(
+            j,
+            jw.stiffness,
+            preload,
+            jw.closed_angle_deg.to_radians(),
+            jw.stop_stiffness,
+        )));
+    }
+    if let (true, Some(h)) = (opt.hyoid_suspension, lay.hyoid) {
+        effects.push(Box::new(HyoidSuspensionEffect::new(h, sp.hyoid.stiffness)));
+    }
+    for (label, p, f, t) in &opt.forces {
+        effects.push(Box::new(PointForceEffect {
+            label: label.clone(),
+            point: *p,
+            force: *f,
+            t_on: *t,
+        }));
+    }
+    let mut extra = Vec::new();
+    if let Some(j) = lay.jaw {
+        extra.push((j, model.jaw_extra_inertia));
+    }
+    let (alpha, beta) = if opt.damping {
+        (m.rayleigh_alpha, m.rayleigh_beta)
+    } else {
+        (0.0, 0.0)
+    };
+    System::new(model.points.clone(), effects, &extra, alpha, beta)
+}

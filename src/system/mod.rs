@@ -1,0 +1,167 @@
+//! `System` = model points + the effects a scene chose + the fixed sparse pattern. It evaluates
+//! generalized forces Q(q) and stiffness K = −∂Q/∂q, timing each effect.
+pub mod assembly;
+pub mod build;
+pub mod points;
+pub mod rig;
+
+use crate::effect::{Effect, EvalCtx, EvalError};
+use crate::muscle::units::N_UNITS;
+use assembly::{Assembly, Pattern, PatternBuilder};
+use nalgebra::Vector3;
+use points::Points;
+use std::time::Instant;
+
+/// Per-effect counters (calls and wall time), reported after a run.
+#[derive(Debug, Clone, Default, serde::Serialize)]
+pub struct EffectStats {
+    pub name: String,
+    pub calls: u64,
+    pub ms: f64,
+}
+
+pub struct System {
+    pub points: Points,
+    pub effects: Vec<Box<dyn Effect>>,
+    pub stats: Vec<EffectStats>,
+    pub pattern: Pattern,
+    /// Diagonal generalized mass.
+    pub mass: Vec<f64>,
+    /// Rayleigh damping D = α M + β K_F (thesis Eq. 2.10).
+    pub alpha: f64,
+    pub beta: f64,
+    asm: Assembly,
+    x: Vec<Vector3<f64>>,
+}
+
+/// Results of one evaluation.
+pub struct Eval {
+    pub force: Vec<f64>,
+    pub kf: Vec<f64>,
+    pub ko: Vec<f64>,
+    pub energy: f64,
+}
+
+impl Eval {
+    pub fn new(n: usize, nnz: usize) -> Eval {
+        Eval {
+            force: vec![0.0; n],
+            kf: vec![0.0; nnz],
+            ko: vec![0.0; nnz],
+            energy: 0.0,
+        }
+    }
+}
+
+impl System {
+    pub fn new(
+        points: Points,
+        mut effects: Vec<Box<dyn Effect>>,
+        extra_mass: &[(usize, f64)],
+        alpha: f64,
+        beta: f64,
+    ) -> System {
+        let mut pb = PatternBuilder::default();
+        for e in effects.iter_mut() {
+            e.declare(&mut pb);
+        }
+        let pattern = Pattern::build(pb, &points);
+        let mut mass = points.generalized_mass();
+        for &(d, m) in extra_mass {
+            mass[d] += m;
+        }
+        let asm = pattern.new_assembly(points.len(), points.layout.n_dofs);
+        let stats = effects
+            .iter()
+            .map(|e| EffectStats {
+                name: e.name(),
+                ..Default::default()
+            })
+            .collect();
+        System {
+            points,
+            effects,
+            stats,
+            pattern,
+            mass,
+            alpha,
+            beta,
+            asm,
+            x: Vec::new(),
+        }
+    }
+
+    pub fn n_dofs(&self) -> usize {
+        self.points.layout.n_dofs
+    }
+
+    pub fn new_eval(&self) -> Eval {
+        Eval::new(self.n_dofs(), self.pattern.nnz())
+    }
+
+    /// Positions of all points at q.
+    pub fn positions(&self, q: &[f64]) -> Vec<Vector3<f64>> {
+        let mut x = Vec::new();
+        self.points.positions(q, &mut x);
+        x
+    }
+
+    /// Evaluate every effect at (q, activations, time).
+    pub fn evaluate(
+        &mut self,
+        q: &[f64],
+        act: &[f64; N_UNITS],
+        time: f64,
+        want_k: bool,
+        out: &mut Eval,
+    ) -> Result<(), EvalError> {
+        self.points.positions(q, &mut self.x);
+        self.pattern.begin(&mut self.asm, want_k);
+        let ctx = EvalCtx {
+            x: &self.x,
+            q,
+            activations: act,
+            time,
+        };
+        for (e, st) in self.effects.iter_mut().zip(self.stats.iter_mut()) {
+            let t0 = Instant::now();
+            self.asm.set_fem(e.is_fem());
+            let r = e.evaluate(&ctx, &mut self.asm);
+            st.calls += 1;
+            st.ms += t0.elapsed().as_secs_f64() * 1e3;
+            r?;
+        }
+        self.pattern
+            .map_forces(&self.asm, &self.x, &self.points, &mut out.force);
+        if want_k {
+            self.pattern
+                .map_stiffness(&self.asm, &self.x, &self.points, &mut out.kf, &mut out.ko);
+        }
+        out.energy = self.asm.energy;
+        Ok(())
+    }
+
+    /// Energy only (for line searches).
+    pub fn energy(
+        &mut self,
+        q: &[f64],
+        act: &[f64; N_UNITS],
+        time: f64,
+        scratch: &mut Eval,
+    ) -> Result<f64, EvalError> {
+        self.evaluate(q, act, time, false, scratch)?;
+        Ok(scratch.energy)
+    }
+
+    pub fn reset_stats(&mut self) {
+        for s in &mut self.stats {
+            s.calls = 0;
+            s.ms = 0.0;
+        }
+    }
+
+    /// Find the effect of a type by downcasting its name (read-out helpers use this).
+    pub fn effect_names(&self) -> Vec<String> {
+        self.stats.iter().map(|s| s.name.clone()).collect()
+    }
+}
