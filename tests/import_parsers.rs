@@ -9,7 +9,9 @@ const CUBE_NODE: &str = "1 0 0 0\n2 1 0 0\n3 1 1 0\n4 0 1 0\n5 0 0 1\n6 1 0 1\n7
 const CUBE_ELEM: &str = "1 2 3 4 5 6 7 8 1 1 1 1 0 1\n";
 
 fn err(node: &str, elem: &str) -> String {
-    parse_ansys("t.node", node, "t.elem", elem).unwrap_err().to_string()
+    parse_ansys("t.node", node, "t.elem", elem)
+        .unwrap_err()
+        .to_string()
 }
 
 #[test]
@@ -18,37 +20,73 @@ fn import_ansys_reads_cube() {
     assert_eq!(m.mesh.hexes, vec![[0, 1, 2, 3, 4, 5, 6, 7]]);
     assert_eq!(m.mesh.nodes[6], Vector3::new(1.0, 1.0, 1.0));
     // Sparse ids map to dense indices.
-    let node = CUBE_NODE.lines().map(|l| format!("1{l}\n")).collect::<String>();
+    let node = CUBE_NODE
+        .lines()
+        .map(|l| format!("1{l}\n"))
+        .collect::<String>();
     let elem = "11 12 13 14 15 16 17 18 1 1 1 1 0 7\n";
     let m = parse_ansys("t.node", &node, "t.elem", elem).unwrap();
-    assert_eq!((m.mesh.hexes[0], m.elem_ids.clone()), ([0, 1, 2, 3, 4, 5, 6, 7], vec![7]));
+    assert_eq!(
+        (m.mesh.hexes[0], m.elem_ids.clone()),
+        ([0, 1, 2, 3, 4, 5, 6, 7], vec![7])
+    );
     assert_eq!(m.node_ids[0], 11);
 }
 
 #[test]
 fn import_ansys_errors_name_file_and_line() {
     let bad_cols = CUBE_NODE.replace("3 1 1 0", "3 1 1");
-    assert_eq!(err(&bad_cols, CUBE_ELEM), "t.node:3: expected 4 columns (id x y z), found 3");
+    assert_eq!(
+        err(&bad_cols, CUBE_ELEM),
+        "t.node:3: expected 4 columns (id x y z), found 3"
+    );
     let not_num = CUBE_NODE.replace("5 0 0 1", "5 0 zero 1");
-    assert_eq!(err(&not_num, CUBE_ELEM), "t.node:5: coordinate 'zero' is not a number");
+    assert_eq!(
+        err(&not_num, CUBE_ELEM),
+        "t.node:5: coordinate 'zero' is not a number"
+    );
     let nan = CUBE_NODE.replace("6 1 0 1", "6 1 NaN 1");
-    assert_eq!(err(&nan, CUBE_ELEM), "t.node:6: coordinate 'NaN' is not finite");
+    assert_eq!(
+        err(&nan, CUBE_ELEM),
+        "t.node:6: coordinate 'NaN' is not finite"
+    );
     let inf = CUBE_NODE.replace("6 1 0 1", "6 inf 0 1");
-    assert_eq!(err(&inf, CUBE_ELEM), "t.node:6: coordinate 'inf' is not finite");
+    assert_eq!(
+        err(&inf, CUBE_ELEM),
+        "t.node:6: coordinate 'inf' is not finite"
+    );
     let dup = CUBE_NODE.replace("7 1 1 1", "2 1 1 1");
-    assert_eq!(err(&dup, CUBE_ELEM), "t.node:7: duplicate node id 2 (first on line 2)");
-    assert_eq!(err("\n\n", CUBE_ELEM), "t.node:1: empty file: no node lines");
+    assert_eq!(
+        err(&dup, CUBE_ELEM),
+        "t.node:7: duplicate node id 2 (first on line 2)"
+    );
+    assert_eq!(
+        err("\n\n", CUBE_ELEM),
+        "t.node:1: empty file: no node lines"
+    );
 
     let two = format!("{CUBE_ELEM}1 2 3 4 5 6 7 9 1 1 1 1 0 2\n");
-    assert_eq!(err(CUBE_NODE, &two), "t.elem:2: element references missing node 9");
+    assert_eq!(
+        err(CUBE_NODE, &two),
+        "t.elem:2: element references missing node 9"
+    );
     let rep = "1 2 3 4 5 6 7 3 1 1 1 1 0 1\n";
-    assert_eq!(err(CUBE_NODE, rep), "t.elem:1: node 3 repeated in element (corners 3 and 8)");
+    assert_eq!(
+        err(CUBE_NODE, rep),
+        "t.elem:1: node 3 repeated in element (corners 3 and 8)"
+    );
     let short = "1 2 3 4 5 6 7\n";
     assert!(err(CUBE_NODE, short).starts_with("t.elem:1: expected 8 node ids"));
     let ragged = format!("{CUBE_ELEM}\n1 2 3 4 5 6 7 8 1 2\n");
-    assert_eq!(err(CUBE_NODE, &ragged), "t.elem:3: expected 14 columns like the first element line, found 10");
+    assert_eq!(
+        err(CUBE_NODE, &ragged),
+        "t.elem:3: expected 14 columns like the first element line, found 10"
+    );
     let word = "1 2 x 4 5 6 7 8 1 1 1 1 0 1\n";
-    assert_eq!(err(CUBE_NODE, word), "t.elem:1: node id 'x' is not a positive integer");
+    assert_eq!(
+        err(CUBE_NODE, word),
+        "t.elem:1: node id 'x' is not a positive integer"
+    );
     assert_eq!(err(CUBE_NODE, ""), "t.elem:1: empty file: no element lines");
 }
 
@@ -66,36 +104,70 @@ fn import_apdl_fibres_and_errors() {
     assert_eq!(m.components, [("A_L".to_string(), vec![1, 3, 5, 9])]);
 
     let extra = format!("{fib}FIBER(3,1,1)=12\r\n");
-    let e = parse_macros("f.mac", &extra, "c.mac", names).unwrap_err().to_string();
+    let e = parse_macros("f.mac", &extra, "c.mac", names)
+        .unwrap_err()
+        .to_string();
     assert!(e.starts_with("f.mac:15: FIBER(3,1,1) lies outside"), "{e}");
     let oob = format!("{fib}FIBER(4,1,1)=12\r\n");
-    let e = parse_macros("f.mac", &oob, "c.mac", names).unwrap_err().to_string();
+    let e = parse_macros("f.mac", &oob, "c.mac", names)
+        .unwrap_err()
+        .to_string();
     assert!(e.starts_with("f.mac:15: FIBER(4,1,1) outside *DIM"), "{e}");
     let junk = format!("{fib}*DO,i,1,3\r\n");
-    let e = parse_macros("f.mac", &junk, "c.mac", names).unwrap_err().to_string();
+    let e = parse_macros("f.mac", &junk, "c.mac", names)
+        .unwrap_err()
+        .to_string();
     assert_eq!(e, "f.mac:15: unsupported APDL statement '*DO,i,1,3'");
 }
 
 #[test]
 fn import_obj_fixture() {
-    let obj = "# test\nmtllib x.mtl\no thing\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvt 0 0\nvn 0 0 1\n\
+    let obj =
+        "# test\nmtllib x.mtl\no thing\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvt 0 0\nvn 0 0 1\n\
                s off\nf 1/1/1 2/1/1 3/1/1 4/1/1\nf -4//1 -2//1 -1//1\nf 1/1 2/1 4/1\n";
     let s = parse_obj("p.obj", obj).unwrap();
     assert_eq!(s.vertices.len(), 4);
-    assert_eq!(s.triangles, vec![[0, 1, 2], [0, 2, 3], [0, 2, 3], [0, 1, 3]]);
-    let e = parse_obj("p.obj", "v 0 0 0\nv 1 0 0\nf 1 2 3\n").unwrap_err().to_string();
-    assert_eq!(e, "p.obj:3: face corner '3' refers to vertex 3, but 2 are defined");
+    assert_eq!(
+        s.triangles,
+        vec![[0, 1, 2], [0, 2, 3], [0, 2, 3], [0, 1, 3]]
+    );
+    let e = parse_obj("p.obj", "v 0 0 0\nv 1 0 0\nf 1 2 3\n")
+        .unwrap_err()
+        .to_string();
+    assert_eq!(
+        e,
+        "p.obj:3: face corner '3' refers to vertex 3, but 2 are defined"
+    );
     let e = parse_obj("p.obj", "v 0 0\n").unwrap_err().to_string();
-    assert_eq!(e, "p.obj:1: vertex needs 3 coordinates (x y z [w]), found 2");
-    let e = parse_obj("p.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 -4\n").unwrap_err().to_string();
-    assert_eq!(e, "p.obj:4: face corner '-4' refers to vertex -4, but 3 are defined");
-    let e = parse_obj("p.obj", "v 0 0 0\ncurv 0 1 1 2\n").unwrap_err().to_string();
+    assert_eq!(
+        e,
+        "p.obj:1: vertex needs 3 coordinates (x y z [w]), found 2"
+    );
+    let e = parse_obj("p.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 -4\n")
+        .unwrap_err()
+        .to_string();
+    assert_eq!(
+        e,
+        "p.obj:4: face corner '-4' refers to vertex -4, but 3 are defined"
+    );
+    let e = parse_obj("p.obj", "v 0 0 0\ncurv 0 1 1 2\n")
+        .unwrap_err()
+        .to_string();
     assert_eq!(e, "p.obj:2: unsupported OBJ statement 'curv'");
 }
 
 fn cube() -> [Vector3<f64>; 8] {
-    [[0., 0., 0.], [1., 0., 0.], [1., 1., 0.], [0., 1., 0.], [0., 0., 1.], [1., 0., 1.], [1., 1., 1.], [0., 1., 1.]]
-        .map(|p| Vector3::new(p[0], p[1], p[2]))
+    [
+        [0., 0., 0.],
+        [1., 0., 0.],
+        [1., 1., 0.],
+        [0., 1., 0.],
+        [0., 0., 1.],
+        [1., 0., 1.],
+        [1., 1., 1.],
+        [0., 1., 1.],
+    ]
+    .map(|p| Vector3::new(p[0], p[1], p[2]))
 }
 
 #[test]
@@ -104,7 +176,11 @@ fn import_quality_unit_cube() {
     assert!((q.scaled_jacobian - 1.0).abs() < 1e-14);
     assert!((q.volume - 1.0).abs() < 1e-14);
     // det J = volume / 8 everywhere on an affine element.
-    assert!(q.corner_det.iter().chain(&q.gauss_det).all(|d| (d - 0.125).abs() < 1e-14));
+    assert!(q
+        .corner_det
+        .iter()
+        .chain(&q.gauss_det)
+        .all(|d| (d - 0.125).abs() < 1e-14));
     assert!(!q.degenerate());
 }
 
@@ -138,9 +214,15 @@ fn import_quality_inverted_hex_is_degenerate() {
     // A collapsed corner (node 6 pushed through to the centre of the bottom face).
     let mut y = cube();
     y[6] = Vector3::new(0.5, 0.5, -0.2);
-    let mesh = glossa::speaker::mesh::HexMesh { nodes: y.to_vec(), hexes: vec![[0, 1, 2, 3, 4, 5, 6, 7]] };
+    let mesh = glossa::speaker::mesh::HexMesh {
+        nodes: y.to_vec(),
+        hexes: vec![[0, 1, 2, 3, 4, 5, 6, 7]],
+    };
     let r = quality_report(&mesh, 0.2);
-    assert_eq!((r.degenerate.clone(), r.near_inverted.clone()), (vec![0], vec![]));
+    assert_eq!(
+        (r.degenerate.clone(), r.near_inverted.clone()),
+        (vec![0], vec![])
+    );
     assert_eq!(r.histogram.counts[0], 1, "counted in the negative bin");
 }
 
@@ -156,11 +238,23 @@ fn write_tmp(name: &str, text: &str) -> std::path::PathBuf {
 fn import_cli_bad_file_exits_2_with_one_line() {
     let node = write_tmp("bad.node", &CUBE_NODE.replace("4 0 1 0", "4 0 1 nope"));
     let elem = write_tmp("bad.elem", CUBE_ELEM);
-    let out = Command::new(env!("CARGO_BIN_EXE_glossa")).args(["mesh", "--node"]).arg(&node).arg("--elem").arg(&elem).output().unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_glossa"))
+        .args(["mesh", "--node"])
+        .arg(&node)
+        .arg("--elem")
+        .arg(&elem)
+        .output()
+        .unwrap();
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8(out.stderr).unwrap();
     assert_eq!(err.lines().count(), 1, "{err}");
-    assert!(err.contains(&format!("{}:4: coordinate 'nope' is not a number", node.display())), "{err}");
+    assert!(
+        err.contains(&format!(
+            "{}:4: coordinate 'nope' is not a number",
+            node.display()
+        )),
+        "{err}"
+    );
 }
 
 #[test]
@@ -174,11 +268,18 @@ fn import_cli_json_for_cube() {
         .arg(&elem)
         .output()
         .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["n_nodes"], 8);
     assert_eq!(v["n_elements"], 1);
-    assert!((v["volume_cm3"].as_f64().unwrap() - 1e6).abs() < 1e-6, "1 m3 = 1e6 cm3");
+    assert!(
+        (v["volume_cm3"].as_f64().unwrap() - 1e6).abs() < 1e-6,
+        "1 m3 = 1e6 cm3"
+    );
     assert_eq!(v["bbox_size_cm"][0].as_f64().unwrap(), 100.0);
     assert_eq!(v["degenerate"].as_array().unwrap().len(), 0);
 }

@@ -21,7 +21,12 @@ use std::path::PathBuf;
     glossa mesh --node tongue.node --elem tongue.elem --json")]
 pub struct MeshArgs {
     /// ANSYS node file (`id x y z` per line, metres)
-    #[arg(long, value_name = "FILE.node", requires = "elem", conflicts_with = "artisynth")]
+    #[arg(
+        long,
+        value_name = "FILE.node",
+        requires = "elem",
+        conflicts_with = "artisynth"
+    )]
     pub node: Option<PathBuf>,
     /// ANSYS element file (8 node ids, attributes, element number per line)
     #[arg(long, value_name = "FILE.elem", requires = "node")]
@@ -50,7 +55,10 @@ struct Summary {
 
 pub fn run(args: &MeshArgs) -> Result<()> {
     if !(args.threshold.is_finite() && (0.0..=1.0).contains(&args.threshold)) {
-        return Err(GlossaError::Invalid(format!("--threshold {} must lie in [0, 1]", args.threshold)));
+        return Err(GlossaError::Invalid(format!(
+            "--threshold {} must lie in [0, 1]",
+            args.threshold
+        )));
     }
     let (frame, mesh, elem_ids, fibres) = match (&args.artisynth, &args.node, &args.elem) {
         (Some(dir), _, _) => {
@@ -62,11 +70,23 @@ pub fn run(args: &MeshArgs) -> Result<()> {
             let a = read_ansys(n, e)?;
             ("file", a.mesh, a.elem_ids, Vec::new())
         }
-        _ => return Err(GlossaError::Invalid("mesh: give --artisynth DIR, or --node FILE and --elem FILE".into())),
+        _ => {
+            return Err(GlossaError::Invalid(
+                "mesh: give --artisynth DIR, or --node FILE and --elem FILE".into(),
+            ))
+        }
     };
     let (bbox_lo, bbox_hi) = bbox(&mesh);
     let q = quality_report(&mesh, args.threshold);
-    let s = Summary { frame, n_nodes: mesh.n_nodes(), bbox_lo, bbox_hi, q, elem_ids, fibres };
+    let s = Summary {
+        frame,
+        n_nodes: mesh.n_nodes(),
+        bbox_lo,
+        bbox_hi,
+        q,
+        elem_ids,
+        fibres,
+    };
     if args.json {
         println!("{}", to_json(&s));
     } else {
@@ -76,8 +96,14 @@ pub fn run(args: &MeshArgs) -> Result<()> {
 }
 
 fn bbox(mesh: &HexMesh) -> (Vector3<f64>, Vector3<f64>) {
-    let lo = mesh.nodes.iter().fold(Vector3::repeat(f64::INFINITY), |a, b| a.inf(b));
-    let hi = mesh.nodes.iter().fold(Vector3::repeat(f64::NEG_INFINITY), |a, b| a.sup(b));
+    let lo = mesh
+        .nodes
+        .iter()
+        .fold(Vector3::repeat(f64::INFINITY), |a, b| a.inf(b));
+    let hi = mesh
+        .nodes
+        .iter()
+        .fold(Vector3::repeat(f64::NEG_INFINITY), |a, b| a.sup(b));
     (lo, hi)
 }
 
@@ -112,7 +138,10 @@ fn to_json(s: &Summary) -> serde_json::Value {
 fn print_text(s: &Summary) {
     let q = &s.q;
     let size = (s.bbox_hi - s.bbox_lo) * 100.0;
-    println!("nodes {}, hexahedra {} (axes: {})", s.n_nodes, q.n_elements, s.frame);
+    println!(
+        "nodes {}, hexahedra {} (axes: {})",
+        s.n_nodes, q.n_elements, s.frame
+    );
     println!(
         "bounding box {:.2} x {:.2} x {:.2} cm  (from {:.2} {:.2} {:.2} to {:.2} {:.2} {:.2} cm)",
         size.x,
@@ -126,21 +155,45 @@ fn print_text(s: &Summary) {
         s.bbox_hi.z * 100.0
     );
     println!("volume {:.2} cm3", q.volume_m3 * 1e6);
-    println!("element volumes {:.4} .. {:.4} cm3", q.min_element_volume_m3 * 1e6, q.max_element_volume_m3 * 1e6);
-    println!("min scaled Jacobian {:.3} (elem {})", q.min_scaled_jacobian, s.elem_ids[q.worst_element]);
+    println!(
+        "element volumes {:.4} .. {:.4} cm3",
+        q.min_element_volume_m3 * 1e6,
+        q.max_element_volume_m3 * 1e6
+    );
+    println!(
+        "min scaled Jacobian {:.3} (elem {})",
+        q.min_scaled_jacobian, s.elem_ids[q.worst_element]
+    );
     println!("scaled Jacobian histogram:");
     let h = &q.histogram;
     for (i, c) in h.counts.iter().enumerate() {
-        let label = if i == 0 { "     < 0".to_string() } else { format!("{:.1} .. {:.1}", h.edges[i], h.edges[i + 1]) };
+        let label = if i == 0 {
+            "     < 0".to_string()
+        } else {
+            format!("{:.1} .. {:.1}", h.edges[i], h.edges[i + 1])
+        };
         println!("  {label}  {c:5}");
     }
     let show = |name: &str, list: &[usize]| {
-        let items: Vec<String> =
-            list.iter().map(|&e| format!("{} ({:.3})", s.elem_ids[e], q.elements[e].scaled_jacobian)).collect();
-        println!("{name} ({}): {}", list.len(), if items.is_empty() { "none".into() } else { items.join(", ") });
+        let items: Vec<String> = list
+            .iter()
+            .map(|&e| format!("{} ({:.3})", s.elem_ids[e], q.elements[e].scaled_jacobian))
+            .collect();
+        println!(
+            "{name} ({}): {}",
+            list.len(),
+            if items.is_empty() {
+                "none".into()
+            } else {
+                items.join(", ")
+            }
+        );
     };
     show("degenerate, det J <= 0", &q.degenerate);
-    show(&format!("near-inverted, scaled Jacobian < {}", q.threshold), &q.near_inverted);
+    show(
+        &format!("near-inverted, scaled Jacobian < {}", q.threshold),
+        &q.near_inverted,
+    );
     if !s.fibres.is_empty() {
         let items: Vec<String> = s.fibres.iter().map(|(b, n)| format!("{b} {n}")).collect();
         println!("fibres per bundle: {}", items.join(", "));

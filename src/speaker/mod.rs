@@ -1,3 +1,4 @@
 //! Speakers: anatomy files, the mesher, importers of foreign meshes.
+pub mod import;
 pub mod mesh;
-pub mod import; pub mod quality;
+pub mod quality;

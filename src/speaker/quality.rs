@@ -55,7 +55,10 @@ pub struct ElementQuality {
 impl ElementQuality {
     /// det J ≤ 0 at a sampled point: the element is inverted or collapsed somewhere.
     pub fn degenerate(&self) -> bool {
-        self.corner_det.iter().chain(&self.gauss_det).any(|&d| d <= 0.0)
+        self.corner_det
+            .iter()
+            .chain(&self.gauss_det)
+            .any(|&d| d <= 0.0)
     }
 }
 
@@ -69,12 +72,21 @@ pub fn element_quality(x: &[Vector3<f64>; 8]) -> ElementQuality {
         let j = jacobian(x, *c);
         corner_det[k] = j.determinant();
         let norms = j.column(0).norm() * j.column(1).norm() * j.column(2).norm();
-        let sj = if norms > 0.0 { corner_det[k] / norms } else { 0.0 };
+        let sj = if norms > 0.0 {
+            corner_det[k] / norms
+        } else {
+            0.0
+        };
         scaled_jacobian = scaled_jacobian.min(sj);
         gauss_det[k] = jacobian(x, [c[0] * g, c[1] * g, c[2] * g]).determinant();
     }
     let volume = gauss_det.iter().sum(); // weights are 1 for the 2-point rule
-    ElementQuality { corner_det, gauss_det, scaled_jacobian, volume }
+    ElementQuality {
+        corner_det,
+        gauss_det,
+        scaled_jacobian,
+        volume,
+    }
 }
 
 /// Corner positions of hex `e`.
@@ -115,7 +127,9 @@ pub struct QualityReport {
 /// Quality of every element of `mesh`; `threshold` is the near-inverted limit (see
 /// [`NEAR_INVERTED`]).
 pub fn quality_report(mesh: &HexMesh, threshold: f64) -> QualityReport {
-    let elements: Vec<ElementQuality> = (0..mesh.hexes.len()).map(|e| element_quality(&hex_nodes(mesh, e))).collect();
+    let elements: Vec<ElementQuality> = (0..mesh.hexes.len())
+        .map(|e| element_quality(&hex_nodes(mesh, e)))
+        .collect();
     let mut edges = vec![-1.0];
     edges.extend((0..=10).map(|i| i as f64 / 10.0));
     let mut counts = vec![0usize; edges.len() - 1];
@@ -123,7 +137,11 @@ pub fn quality_report(mesh: &HexMesh, threshold: f64) -> QualityReport {
     let (mut worst_element, mut min_sj) = (0, f64::INFINITY);
     for (e, q) in elements.iter().enumerate() {
         let s = q.scaled_jacobian;
-        let bin = if s < 0.0 { 0 } else { ((s * 10.0).floor() as usize + 1).min(counts.len() - 1) };
+        let bin = if s < 0.0 {
+            0
+        } else {
+            ((s * 10.0).floor() as usize + 1).min(counts.len() - 1)
+        };
         counts[bin] += 1;
         if q.degenerate() {
             degenerate.push(e);

@@ -32,12 +32,20 @@ impl AnsysMesh {
 
     /// Map from file node id to dense index (built once by callers that look up many ids).
     pub fn node_map(&self) -> HashMap<usize, usize> {
-        self.node_ids.iter().enumerate().map(|(i, &id)| (id, i)).collect()
+        self.node_ids
+            .iter()
+            .enumerate()
+            .map(|(i, &id)| (id, i))
+            .collect()
     }
 
     /// Map from file element number to dense hex index.
     pub fn elem_map(&self) -> HashMap<usize, usize> {
-        self.elem_ids.iter().enumerate().map(|(i, &id)| (id, i)).collect()
+        self.elem_ids
+            .iter()
+            .enumerate()
+            .map(|(i, &id)| (id, i))
+            .collect()
     }
 }
 
@@ -50,7 +58,12 @@ pub fn read_node_elem(node_path: &Path, elem_path: &Path) -> Result<HexMesh> {
 pub fn read_ansys(node_path: &Path, elem_path: &Path) -> Result<AnsysMesh> {
     let node_text = read_text(node_path)?;
     let elem_text = read_text(elem_path)?;
-    parse_ansys(&node_path.display().to_string(), &node_text, &elem_path.display().to_string(), &elem_text)
+    parse_ansys(
+        &node_path.display().to_string(),
+        &node_text,
+        &elem_path.display().to_string(),
+        &elem_text,
+    )
 }
 
 /// Reads a file as text; bytes that are not UTF-8 are taken as Latin-1 (ANSYS macros often are).
@@ -63,11 +76,24 @@ pub(crate) fn read_text(path: &Path) -> Result<String> {
 }
 
 /// Parses node and element text; `node_file` / `elem_file` name the sources in errors.
-pub fn parse_ansys(node_file: &str, node_text: &str, elem_file: &str, elem_text: &str) -> Result<AnsysMesh> {
+pub fn parse_ansys(
+    node_file: &str,
+    node_text: &str,
+    elem_file: &str,
+    elem_text: &str,
+) -> Result<AnsysMesh> {
     let (node_ids, nodes) = parse_nodes(node_file, node_text)?;
-    let index: HashMap<usize, usize> = node_ids.iter().enumerate().map(|(i, &id)| (id, i)).collect();
+    let index: HashMap<usize, usize> = node_ids
+        .iter()
+        .enumerate()
+        .map(|(i, &id)| (id, i))
+        .collect();
     let (elem_ids, hexes) = parse_elems(elem_file, elem_text, &index)?;
-    Ok(AnsysMesh { mesh: HexMesh { nodes, hexes }, node_ids, elem_ids })
+    Ok(AnsysMesh {
+        mesh: HexMesh { nodes, hexes },
+        node_ids,
+        elem_ids,
+    })
 }
 
 fn parse_nodes(file: &str, text: &str) -> Result<(Vec<usize>, Vec<Vector3<f64>>)> {
@@ -84,7 +110,11 @@ fn parse_nodes(file: &str, text: &str) -> Result<(Vec<usize>, Vec<Vector3<f64>>)
         }
         let id = parse_id(file, lineno, cols[0], "node id")?;
         if let Some(first) = seen.insert(id, lineno) {
-            return Err(GlossaError::input(file, lineno, format!("duplicate node id {id} (first on line {first})")));
+            return Err(GlossaError::input(
+                file,
+                lineno,
+                format!("duplicate node id {id} (first on line {first})"),
+            ));
         }
         let mut p = [0.0; 3];
         for (k, c) in cols[1..].iter().enumerate() {
@@ -99,7 +129,11 @@ fn parse_nodes(file: &str, text: &str) -> Result<(Vec<usize>, Vec<Vector3<f64>>)
     Ok((ids, nodes))
 }
 
-fn parse_elems(file: &str, text: &str, index: &HashMap<usize, usize>) -> Result<(Vec<usize>, Vec<[usize; 8]>)> {
+fn parse_elems(
+    file: &str,
+    text: &str,
+    index: &HashMap<usize, usize>,
+) -> Result<(Vec<usize>, Vec<[usize; 8]>)> {
     let mut ids = Vec::new();
     let mut hexes = Vec::new();
     let mut ncols: Option<usize> = None;
@@ -110,7 +144,10 @@ fn parse_elems(file: &str, text: &str, index: &HashMap<usize, usize>) -> Result<
             let msg = if cols.len() < 9 {
                 format!("expected 8 node ids, attributes and an element number (>= 9 columns), found {}", cols.len())
             } else {
-                format!("expected {want} columns like the first element line, found {}", cols.len())
+                format!(
+                    "expected {want} columns like the first element line, found {}",
+                    cols.len()
+                )
             };
             return Err(GlossaError::input(file, lineno, msg));
         }
@@ -122,21 +159,34 @@ fn parse_elems(file: &str, text: &str, index: &HashMap<usize, usize>) -> Result<
                 return Err(GlossaError::input(
                     file,
                     lineno,
-                    format!("node {id} repeated in element (corners {} and {})", j + 1, k + 1),
+                    format!(
+                        "node {id} repeated in element (corners {} and {})",
+                        j + 1,
+                        k + 1
+                    ),
                 ));
             }
             file_ids[k] = id;
-            hex[k] = *index
-                .get(&id)
-                .ok_or_else(|| GlossaError::input(file, lineno, format!("element references missing node {id}")))?;
+            hex[k] = *index.get(&id).ok_or_else(|| {
+                GlossaError::input(
+                    file,
+                    lineno,
+                    format!("element references missing node {id}"),
+                )
+            })?;
         }
         for c in &cols[8..cols.len() - 1] {
-            c.parse::<i64>()
-                .map_err(|_| GlossaError::input(file, lineno, format!("attribute '{c}' is not an integer")))?;
+            c.parse::<i64>().map_err(|_| {
+                GlossaError::input(file, lineno, format!("attribute '{c}' is not an integer"))
+            })?;
         }
         let num = parse_id(file, lineno, cols[cols.len() - 1], "element number")?;
         if let Some(first) = seen.insert(num, lineno) {
-            return Err(GlossaError::input(file, lineno, format!("duplicate element number {num} (first on line {first})")));
+            return Err(GlossaError::input(
+                file,
+                lineno,
+                format!("duplicate element number {num} (first on line {first})"),
+            ));
         }
         ids.push(num);
         hexes.push(hex);
@@ -159,7 +209,11 @@ pub(crate) fn data_lines(text: &str) -> impl Iterator<Item = (usize, Vec<&str>)>
 pub(crate) fn parse_id(file: &str, line: usize, s: &str, what: &str) -> Result<usize> {
     match s.parse::<usize>() {
         Ok(v) if v > 0 => Ok(v),
-        _ => Err(GlossaError::input(file, line, format!("{what} '{s}' is not a positive integer"))),
+        _ => Err(GlossaError::input(
+            file,
+            line,
+            format!("{what} '{s}' is not a positive integer"),
+        )),
     }
 }
 
@@ -169,7 +223,11 @@ pub(crate) fn parse_coord(file: &str, line: usize, s: &str) -> Result<f64> {
         .parse()
         .map_err(|_| GlossaError::input(file, line, format!("coordinate '{s}' is not a number")))?;
     if !v.is_finite() {
-        return Err(GlossaError::input(file, line, format!("coordinate '{s}' is not finite")));
+        return Err(GlossaError::input(
+            file,
+            line,
+            format!("coordinate '{s}' is not finite"),
+        ));
     }
     Ok(v)
 }

@@ -35,15 +35,28 @@ pub struct Macro {
 impl Macro {
     /// The value of `name(i,j,k)` (unused trailing indices are 1) and the line that set it.
     pub fn get(&self, name: &str, idx: [usize; 3]) -> Option<&(Value, usize)> {
-        self.arrays.get(&name.to_ascii_uppercase())?.values.get(&idx)
+        self.arrays
+            .get(&name.to_ascii_uppercase())?
+            .values
+            .get(&idx)
     }
 
     /// An integer array entry; errors name the macro and what is missing or wrong.
     pub fn get_int(&self, name: &str, idx: [usize; 3]) -> Result<(usize, usize)> {
         match self.get(name, idx) {
-            Some((Value::Num(v), line)) if *v >= 0.0 && v.fract() == 0.0 => Ok((*v as usize, *line)),
-            Some((v, line)) => Err(GlossaError::input(&self.file, *line, format!("{name}{idx:?} = {v:?} is not a non-negative integer"))),
-            None => Err(GlossaError::Invalid(format!("{}: {name}{} is never set", self.file, fmt_idx(idx)))),
+            Some((Value::Num(v), line)) if *v >= 0.0 && v.fract() == 0.0 => {
+                Ok((*v as usize, *line))
+            }
+            Some((v, line)) => Err(GlossaError::input(
+                &self.file,
+                *line,
+                format!("{name}{idx:?} = {v:?} is not a non-negative integer"),
+            )),
+            None => Err(GlossaError::Invalid(format!(
+                "{}: {name}{} is never set",
+                self.file,
+                fmt_idx(idx)
+            ))),
         }
     }
 
@@ -59,7 +72,10 @@ fn fmt_idx(idx: [usize; 3]) -> String {
 
 /// Parses macro text (`file` names it in errors).
 pub fn parse(file: &str, text: &str) -> Result<Macro> {
-    let mut m = Macro { file: file.to_string(), ..Default::default() };
+    let mut m = Macro {
+        file: file.to_string(),
+        ..Default::default()
+    };
     let mut selection: Vec<usize> = Vec::new();
     for (i, raw) in text.lines().enumerate() {
         let line = i + 1;
@@ -72,7 +88,9 @@ pub fn parse(file: &str, text: &str) -> Result<Macro> {
         if upper.starts_with("*DIM") {
             let f: Vec<&str> = stmt.split(',').map(str::trim).collect();
             if f.len() < 4 {
-                return Err(err(format!("*DIM needs a name, a type and a size: '{stmt}'")));
+                return Err(err(format!(
+                    "*DIM needs a name, a type and a size: '{stmt}'"
+                )));
             }
             let name = f[1].to_ascii_uppercase();
             let ty = f[2].to_ascii_uppercase();
@@ -85,24 +103,41 @@ pub fn parse(file: &str, text: &str) -> Result<Macro> {
             for (k, s) in f[3..].iter().take(3).enumerate() {
                 dims[k] = resolve_int(&m, s).unwrap_or(0);
             }
-            m.arrays.insert(name, Array { dims, values: HashMap::new() });
+            m.arrays.insert(
+                name,
+                Array {
+                    dims,
+                    values: HashMap::new(),
+                },
+            );
         } else if let Some(eq) = stmt.find('=') {
             let lhs = stmt[..eq].trim();
-            let value = parse_value(stmt[eq + 1..].trim()).ok_or_else(|| err(format!("bad value in '{stmt}'")))?;
+            let value = parse_value(stmt[eq + 1..].trim())
+                .ok_or_else(|| err(format!("bad value in '{stmt}'")))?;
             if let Some(open) = lhs.find('(') {
                 let name = lhs[..open].trim().to_ascii_uppercase();
-                let inner = lhs[open + 1..].strip_suffix(')').ok_or_else(|| err(format!("bad subscript in '{lhs}'")))?;
+                let inner = lhs[open + 1..]
+                    .strip_suffix(')')
+                    .ok_or_else(|| err(format!("bad subscript in '{lhs}'")))?;
                 let mut idx = [1usize; 3];
                 let parts: Vec<&str> = inner.split(',').map(str::trim).collect();
                 if parts.len() > 3 {
                     return Err(err(format!("more than 3 subscripts in '{lhs}'")));
                 }
                 for (k, s) in parts.iter().enumerate() {
-                    idx[k] = resolve_int(&m, s).ok_or_else(|| err(format!("subscript '{s}' is not a known integer")))?;
+                    idx[k] = resolve_int(&m, s)
+                        .ok_or_else(|| err(format!("subscript '{s}' is not a known integer")))?;
                 }
-                let arr = m.arrays.get_mut(&name).ok_or_else(|| err(format!("array {name} used before *DIM")))?;
+                let arr = m
+                    .arrays
+                    .get_mut(&name)
+                    .ok_or_else(|| err(format!("array {name} used before *DIM")))?;
                 if idx.iter().zip(arr.dims).any(|(&i, d)| i == 0 || i > d) {
-                    return Err(err(format!("{name}{} outside *DIM {:?}", fmt_idx(idx), arr.dims)));
+                    return Err(err(format!(
+                        "{name}{} outside *DIM {:?}",
+                        fmt_idx(idx),
+                        arr.dims
+                    )));
                 }
                 if arr.values.insert(idx, (value, line)).is_some() {
                     return Err(err(format!("{name}{} assigned twice", fmt_idx(idx))));
@@ -144,7 +179,10 @@ fn esel(f: &[String], sel: &mut Vec<usize>) -> std::result::Result<(), String> {
     let num = |k: usize| -> std::result::Result<Option<usize>, String> {
         match f.get(k).map(String::as_str) {
             None | Some("") => Ok(None),
-            Some(s) => s.parse().map(Some).map_err(|_| format!("ESEL value '{s}' is not an integer")),
+            Some(s) => s
+                .parse()
+                .map(Some)
+                .map_err(|_| format!("ESEL value '{s}' is not an integer")),
         }
     };
     let lo = num(4)?.ok_or("ESEL without a value")?;
@@ -164,7 +202,10 @@ fn parse_value(s: &str) -> Option<Value> {
     if let Some(inner) = s.strip_prefix('\'') {
         return inner.strip_suffix('\'').map(|v| Value::Str(v.to_string()));
     }
-    s.parse::<f64>().ok().filter(|v| v.is_finite()).map(Value::Num)
+    s.parse::<f64>()
+        .ok()
+        .filter(|v| v.is_finite())
+        .map(Value::Num)
 }
 
 /// An integer literal or the name of an integer scalar parameter.

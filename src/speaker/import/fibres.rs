@@ -37,7 +37,12 @@ pub struct MuscleMacros {
 }
 
 /// Parses `Fibers.mac` (`fibers_text`) and `CreateMuscles.mac` (`muscles_text`).
-pub fn parse_macros(fibers_file: &str, fibers_text: &str, muscles_file: &str, muscles_text: &str) -> Result<MuscleMacros> {
+pub fn parse_macros(
+    fibers_file: &str,
+    fibers_text: &str,
+    muscles_file: &str,
+    muscles_text: &str,
+) -> Result<MuscleMacros> {
     let fib = apdl::parse(fibers_file, fibers_text)?;
     let cm = apdl::parse(muscles_file, muscles_text)?;
     let n_muscles = fib
@@ -52,9 +57,16 @@ pub fn parse_macros(fibers_file: &str, fibers_text: &str, muscles_file: &str, mu
         for f in 1..=nf {
             let (nn, line) = fib.get_int("NB_NODES_FIBER", [f, m, 1])?;
             if nn < 2 {
-                return Err(GlossaError::input(fibers_file, line, format!("fibre {f} of {} has {nn} nodes", names[m - 1])));
+                return Err(GlossaError::input(
+                    fibers_file,
+                    line,
+                    format!("fibre {f} of {} has {nn} nodes", names[m - 1]),
+                ));
             }
-            let mut fibre = MacroFibre { ids: Vec::with_capacity(nn), lines: Vec::with_capacity(nn) };
+            let mut fibre = MacroFibre {
+                ids: Vec::with_capacity(nn),
+                lines: Vec::with_capacity(nn),
+            };
             for n in 1..=nn {
                 let (id, line) = fib.get_int("FIBER", [n, f, m])?;
                 fibre.ids.push(id);
@@ -66,25 +78,41 @@ pub fn parse_macros(fibers_file: &str, fibers_text: &str, muscles_file: &str, mu
         fibres.push(list);
     }
     check_no_extra(&fib, &fibres, declared)?;
-    Ok(MuscleMacros { fibers_file: fibers_file.to_string(), names, fibres, components: cm.components })
+    Ok(MuscleMacros {
+        fibers_file: fibers_file.to_string(),
+        names,
+        fibres,
+        components: cm.components,
+    })
 }
 
 /// Every `FIBER` entry must belong to a declared fibre, else the counts and the data disagree.
 fn check_no_extra(fib: &Macro, fibres: &[Vec<MacroFibre>], declared: usize) -> Result<()> {
-    let arr = fib.arrays.get("FIBER").ok_or_else(|| GlossaError::Invalid(format!("{}: no FIBER array", fib.file)))?;
+    let arr = fib
+        .arrays
+        .get("FIBER")
+        .ok_or_else(|| GlossaError::Invalid(format!("{}: no FIBER array", fib.file)))?;
     if arr.values.len() == declared {
         return Ok(());
     }
     let (idx, (_, line)) = arr
         .values
         .iter()
-        .filter(|(k, _)| fibres.get(k[2] - 1).and_then(|m| m.get(k[1] - 1)).is_none_or(|f| k[0] > f.ids.len()))
+        .filter(|(k, _)| {
+            fibres
+                .get(k[2] - 1)
+                .and_then(|m| m.get(k[1] - 1))
+                .is_none_or(|f| k[0] > f.ids.len())
+        })
         .min_by_key(|(_, (_, l))| *l)
         .expect("more values than declared implies an extra one");
     Err(GlossaError::input(
         &fib.file,
         *line,
-        format!("FIBER({},{},{}) lies outside the counts NB_FIBERS / NB_NODES_FIBER declare", idx[0], idx[1], idx[2]),
+        format!(
+            "FIBER({},{},{}) lies outside the counts NB_FIBERS / NB_NODES_FIBER declare",
+            idx[0], idx[1], idx[2]
+        ),
     ))
 }
 
@@ -92,8 +120,15 @@ fn muscle_names(cm: &Macro, n: usize) -> Result<Vec<String>> {
     (1..=n)
         .map(|m| match cm.get("muscleName", [m, 1, 1]) {
             Some((Value::Str(s), _)) => Ok(s.trim().to_string()),
-            Some((v, line)) => Err(GlossaError::input(&cm.file, *line, format!("muscleName({m}) = {v:?} is not a name"))),
-            None => Err(GlossaError::Invalid(format!("{}: muscleName({m}) is never set", cm.file))),
+            Some((v, line)) => Err(GlossaError::input(
+                &cm.file,
+                *line,
+                format!("muscleName({m}) = {v:?} is not a name"),
+            )),
+            None => Err(GlossaError::Invalid(format!(
+                "{}: muscleName({m}) is never set",
+                cm.file
+            ))),
         })
         .collect()
 }
@@ -103,15 +138,29 @@ pub fn parse_max_force(file: &str, text: &str) -> Result<Vec<(String, f64)>> {
     let mut out: Vec<(String, f64)> = Vec::new();
     for (line, cols) in super::ansys::data_lines(text) {
         if cols.len() != 2 {
-            return Err(GlossaError::input(file, line, format!("expected 'NAME newtons', found {} columns", cols.len())));
+            return Err(GlossaError::input(
+                file,
+                line,
+                format!("expected 'NAME newtons', found {} columns", cols.len()),
+            ));
         }
         let f: f64 = cols[1]
             .parse()
             .ok()
             .filter(|v: &f64| v.is_finite() && *v >= 0.0)
-            .ok_or_else(|| GlossaError::input(file, line, format!("force '{}' is not a non-negative number", cols[1])))?;
+            .ok_or_else(|| {
+                GlossaError::input(
+                    file,
+                    line,
+                    format!("force '{}' is not a non-negative number", cols[1]),
+                )
+            })?;
         if out.iter().any(|(n, _)| n.eq_ignore_ascii_case(cols[0])) {
-            return Err(GlossaError::input(file, line, format!("muscle {} listed twice", cols[0])));
+            return Err(GlossaError::input(
+                file,
+                line,
+                format!("muscle {} listed twice", cols[0]),
+            ));
         }
         out.push((cols[0].to_ascii_uppercase(), f));
     }
@@ -123,7 +172,10 @@ pub fn parse_max_force(file: &str, text: &str) -> Result<Vec<(String, f64)>> {
 
 /// The muscle a bundle belongs to: `GGP_L` → `GGP`, `SL` → `SL`.
 pub fn muscle_of(bundle: &str) -> &str {
-    bundle.strip_suffix("_L").or_else(|| bundle.strip_suffix("_R")).unwrap_or(bundle)
+    bundle
+        .strip_suffix("_L")
+        .or_else(|| bundle.strip_suffix("_R"))
+        .unwrap_or(bundle)
 }
 
 /// The one control unit of a muscle that maps whole; `None` for the split ones (SL, VERT, TRANS)
@@ -185,6 +237,12 @@ pub fn bundle_fmax(bundle: &str, forces: &[(String, f64)], file: &str) -> Result
         .iter()
         .find(|(n, _)| n.eq_ignore_ascii_case(muscle))
         .map(|(_, f)| *f)
-        .ok_or_else(|| GlossaError::Invalid(format!("{file}: no maximum force for muscle {muscle}")))?;
-    Ok(if muscle.len() < bundle.len() { f / 2.0 } else { f })
+        .ok_or_else(|| {
+            GlossaError::Invalid(format!("{file}: no maximum force for muscle {muscle}"))
+        })?;
+    Ok(if muscle.len() < bundle.len() {
+        f / 2.0
+    } else {
+        f
+    })
 }

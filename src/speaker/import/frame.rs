@@ -34,7 +34,11 @@ impl FrameMap {
             0.0, 0.0, 1.0,
             0.0, -1.0, 0.0,
         );
-        FrameMap { rot, origin: Vector3::new(0.0, y_mid, 0.0), scale: 1.0 }
+        FrameMap {
+            rot,
+            origin: Vector3::new(0.0, y_mid, 0.0),
+            scale: 1.0,
+        }
     }
 
     /// True if the map mirrors (determinant −1), so element and face orders must flip.
@@ -82,7 +86,10 @@ pub fn mirror_plane(nodes: &[Vector3<f64>], axis: usize) -> (f64, f64) {
         .map(|p| {
             let mut q = *p;
             q[axis] = 2.0 * mid - q[axis];
-            nodes.iter().map(|r| (r - q).norm_squared()).fold(f64::INFINITY, f64::min)
+            nodes
+                .iter()
+                .map(|r| (r - q).norm_squared())
+                .fold(f64::INFINITY, f64::min)
         })
         .fold(0.0, f64::max)
         .sqrt();

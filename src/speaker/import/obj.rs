@@ -25,7 +25,10 @@ pub fn parse_obj(file: &str, text: &str) -> Result<TriSurface> {
             c if c.starts_with('#') => {}
             "v" => {
                 if !(4..=5).contains(&cols.len()) {
-                    return Err(err(format!("vertex needs 3 coordinates (x y z [w]), found {}", cols.len() - 1)));
+                    return Err(err(format!(
+                        "vertex needs 3 coordinates (x y z [w]), found {}",
+                        cols.len() - 1
+                    )));
                 }
                 let mut p = [0.0; 3];
                 for k in 0..3 {
@@ -35,7 +38,10 @@ pub fn parse_obj(file: &str, text: &str) -> Result<TriSurface> {
             }
             "f" => {
                 if cols.len() < 4 {
-                    return Err(err(format!("face needs at least 3 corners, found {}", cols.len() - 1)));
+                    return Err(err(format!(
+                        "face needs at least 3 corners, found {}",
+                        cols.len() - 1
+                    )));
                 }
                 let mut idx = Vec::with_capacity(cols.len() - 1);
                 for c in &cols[1..] {
@@ -59,10 +65,14 @@ pub fn parse_obj(file: &str, text: &str) -> Result<TriSurface> {
 /// vertices read so far (negative indices count back from the last one).
 fn corner(c: &str, n_vertices: usize) -> std::result::Result<usize, String> {
     let v = c.split('/').next().unwrap_or("");
-    let i: i64 = v.parse().map_err(|_| format!("face corner '{c}' has no vertex index"))?;
+    let i: i64 = v
+        .parse()
+        .map_err(|_| format!("face corner '{c}' has no vertex index"))?;
     let idx = if i > 0 { i - 1 } else { n_vertices as i64 + i };
     if i == 0 || idx < 0 || idx >= n_vertices as i64 {
-        return Err(format!("face corner '{c}' refers to vertex {i}, but {n_vertices} are defined"));
+        return Err(format!(
+            "face corner '{c}' refers to vertex {i}, but {n_vertices} are defined"
+        ));
     }
     Ok(idx as usize)
 }

@@ -10,8 +10,14 @@ use std::collections::HashMap;
 use std::path::Path;
 
 /// File node ids around the two wedge voids the ArtiSynth authors left by deleting two inverted
-/// elements (left side first, then its mirror image on the right), from the folder's README.
-pub const ARTISYNTH_VOID_NODES: [[usize; 6]; 2] = [[411, 288, 412, 291, 287, 293], [824, 701, 825, 710, 700, 706]];
+/// elements: left side (file y < 0), then its mirror image. The README's lists (411 288 412 291
+/// 287 293 / 824 701 825 710 700 706) are not mirror images of each other (291 ↔ 704 and
+/// 297 ↔ 710 are the mirror pairs; ArtiSynth's own `fillHole` uses 297 and 710), so each side
+/// here is the union of both, completed by symmetry.
+pub const ARTISYNTH_VOID_NODES: [[usize; 7]; 2] = [
+    [287, 288, 291, 293, 297, 411, 412],
+    [700, 701, 704, 706, 710, 824, 825],
+];
 
 /// Largest mirror mismatch accepted before the midsagittal plane is declared unknown (0.1 mm).
 const SYMMETRY_TOL_M: f64 = 1e-4;
@@ -83,7 +89,9 @@ impl ImportedTongue {
     /// Dense indices of the void nodes ([`ARTISYNTH_VOID_NODES`]) present in this mesh.
     pub fn void_nodes(&self) -> Vec<usize> {
         let ids: Vec<usize> = ARTISYNTH_VOID_NODES.iter().flatten().copied().collect();
-        (0..self.node_ids.len()).filter(|&i| ids.contains(&self.node_ids[i])).collect()
+        (0..self.node_ids.len())
+            .filter(|&i| ids.contains(&self.node_ids[i]))
+            .collect()
     }
 
     /// Hexes that touch a wedge void: those sharing at least an edge (2 nodes) with its rim.
@@ -129,12 +137,27 @@ pub fn load_artisynth_tongue(dir: &Path) -> Result<ImportedTongue> {
         let fmax = bundle_fmax(name, &forces, &force_file)? / list.len().max(1) as f64;
         let mut chains = Vec::with_capacity(list.len());
         for f in list {
-            chains.push(dense_chain(&macros.fibers_file, name, &f.ids, &f.lines, &nmap)?);
+            chains.push(dense_chain(
+                &macros.fibers_file,
+                name,
+                &f.ids,
+                &f.lines,
+                &nmap,
+            )?);
         }
-        let anterior: Vec<f64> = chains.iter().map(|(n, _)| centroid(&mesh.nodes, n).x).collect();
+        let anterior: Vec<f64> = chains
+            .iter()
+            .map(|(n, _)| centroid(&mesh.nodes, n).x)
+            .collect();
         let units = assign_units(name, &anterior);
         for ((nodes, external_ids), unit) in chains.into_iter().zip(units) {
-            fibres.push(ImportedFibre { bundle: name.clone(), unit, nodes, fmax_n: fmax, external_ids });
+            fibres.push(ImportedFibre {
+                bundle: name.clone(),
+                unit,
+                nodes,
+                fmax_n: fmax,
+                external_ids,
+            });
         }
     }
     let emap = ansys.elem_map();
@@ -197,12 +220,20 @@ fn dense_chain(
             Some(&i) => nodes.push(i),
             None if k == 0 || k + 1 == ids.len() => external.push(id),
             None => {
-                return Err(GlossaError::input(file, line, format!("{bundle}: fibre node {id} is not in the mesh")));
+                return Err(GlossaError::input(
+                    file,
+                    line,
+                    format!("{bundle}: fibre node {id} is not in the mesh"),
+                ));
             }
         }
     }
     if nodes.len() < 2 {
-        return Err(GlossaError::input(file, lines[0], format!("{bundle}: fibre has fewer than 2 mesh nodes")));
+        return Err(GlossaError::input(
+            file,
+            lines[0],
+            format!("{bundle}: fibre has fewer than 2 mesh nodes"),
+        ));
     }
     Ok((nodes, external))
 }
@@ -215,9 +246,15 @@ fn read_id_list(path: &Path, nmap: &HashMap<usize, usize>) -> Result<Vec<usize>>
     for (line, cols) in data_lines(&text) {
         for c in cols {
             let id = parse_id(&f, line, c, "node id")?;
-            let i = *nmap.get(&id).ok_or_else(|| GlossaError::input(&f, line, format!("node {id} is not in the mesh")))?;
+            let i = *nmap.get(&id).ok_or_else(|| {
+                GlossaError::input(&f, line, format!("node {id} is not in the mesh"))
+            })?;
             if out.contains(&i) {
-                return Err(GlossaError::input(&f, line, format!("node {id} listed twice")));
+                return Err(GlossaError::input(
+                    &f,
+                    line,
+                    format!("node {id} listed twice"),
+                ));
             }
             out.push(i);
         }
@@ -237,12 +274,19 @@ pub(crate) fn centroid(nodes: &[Vector3<f64>], idx: &[usize]) -> Vector3<f64> {
 /// the same anatomical size, so a factor of ten is unambiguous.
 fn guess_scale(surface: &[Vector3<f64>], mesh_m: &[Vector3<f64>]) -> f64 {
     let diag = |p: &[Vector3<f64>]| {
-        let lo = p.iter().fold(Vector3::repeat(f64::INFINITY), |a, b| a.inf(b));
-        let hi = p.iter().fold(Vector3::repeat(f64::NEG_INFINITY), |a, b| a.sup(b));
+        let lo = p
+            .iter()
+            .fold(Vector3::repeat(f64::INFINITY), |a, b| a.inf(b));
+        let hi = p
+            .iter()
+            .fold(Vector3::repeat(f64::NEG_INFINITY), |a, b| a.sup(b));
         (hi - lo).norm()
     };
     let (s, m) = (diag(surface), diag(mesh_m));
-    [1.0, 1e-2, 1e-3].into_iter().min_by(|a, b| ((a * s / m).ln().abs()).total_cmp(&(b * s / m).ln().abs())).unwrap_or(1.0)
+    [1.0, 1e-2, 1e-3]
+        .into_iter()
+        .min_by(|a, b| ((a * s / m).ln().abs()).total_cmp(&(b * s / m).ln().abs()))
+        .unwrap_or(1.0)
 }
 
 /// Refuses data that contradicts the frame we assume (e.g. a differently oriented export):
@@ -251,8 +295,17 @@ fn check_anatomy(t: &ImportedTongue) -> Result<()> {
     let c = centroid(&t.mesh.nodes, &(0..t.mesh.nodes.len()).collect::<Vec<_>>());
     let jaw = centroid(&t.mesh.nodes, &t.jaw_nodes);
     let hyoid = centroid(&t.mesh.nodes, &t.hyoid_nodes);
-    let left: Vec<usize> = t.fibres.iter().filter(|f| f.bundle.ends_with("_L")).flat_map(|f| f.nodes.clone()).collect();
-    let left_z = if left.is_empty() { 1.0 } else { centroid(&t.mesh.nodes, &left).z };
+    let left: Vec<usize> = t
+        .fibres
+        .iter()
+        .filter(|f| f.bundle.ends_with("_L"))
+        .flat_map(|f| f.nodes.clone())
+        .collect();
+    let left_z = if left.is_empty() {
+        1.0
+    } else {
+        centroid(&t.mesh.nodes, &left).z
+    };
     if jaw.x <= hyoid.x || jaw.y >= c.y || hyoid.y >= c.y || left_z <= 0.0 {
         return Err(GlossaError::Invalid(format!(
             "ArtiSynth tongue: anatomy does not match the expected file frame (jaw {jaw:?}, hyoid {hyoid:?}, centroid {c:?}, left bundles z {left_z})"
