@@ -303,3 +303,34 @@ fn import_palate_above_dorsum() {
     }
     assert!(over > 100, "palate overhangs the tongue at {over} vertices");
 }
+
+#[test]
+fn import_cli_artisynth_json() {
+    let Some(dir) = ref_dir() else { return };
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_glossa"))
+        .args(["mesh", "--json", "--artisynth"])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(
+        (v["n_nodes"].as_u64(), v["n_elements"].as_u64()),
+        (Some(946), Some(740))
+    );
+    assert_eq!(v["frame"], "glossa");
+    assert!((v["volume_cm3"].as_f64().unwrap() - 102.3).abs() < 0.1);
+    let near = v["near_inverted"].as_array().unwrap();
+    assert!(near.iter().any(|e| e["elem"] == 147) && near.iter().any(|e| e["elem"] == 517));
+    let hist: u64 = v["histogram"]["counts"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c.as_u64().unwrap())
+        .sum();
+    assert_eq!(hist, 740);
+}

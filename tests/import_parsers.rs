@@ -283,3 +283,15 @@ fn import_cli_json_for_cube() {
     assert_eq!(v["bbox_size_cm"][0].as_f64().unwrap(), 100.0);
     assert_eq!(v["degenerate"].as_array().unwrap().len(), 0);
 }
+
+#[test]
+fn import_cli_help_has_example() {
+    let out = Command::new(env!("CARGO_BIN_EXE_glossa"))
+        .args(["mesh", "--help"])
+        .output()
+        .unwrap();
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(
+        text.contains("--artisynth <DIR>") && text.contains("Examples:\n  glossa mesh --artisynth")
+    );
+}

@@ -8,17 +8,10 @@ use nalgebra::Vector3;
 use serde_json::json;
 use std::path::PathBuf;
 
-/// Load a foreign hexahedral mesh and report its quality.
-///
-/// Prints node and element counts, bounding box (cm), volume (cm³), element volume range, a
-/// histogram of the scaled Jacobian, and the degenerate (det J ≤ 0) and near-inverted elements
-/// (numbered as in the .elem file). With --artisynth the whole ArtiSynth tongue folder is read
-/// and reported in glossa's frame (x anterior, y up, z left); with --node/--elem the axes are the
-/// file's.
+/// Load a foreign hexahedral mesh and report its quality. The subcommand's one-line about comes
+/// from `cli/mod.rs`; what the report holds and examples go after the options (`AFTER_HELP`).
 #[derive(Debug, Args)]
-#[command(after_help = "Examples:\n  \
-    glossa mesh --artisynth ../shared/reference/artisynth-tongue\n  \
-    glossa mesh --node tongue.node --elem tongue.elem --json")]
+#[command(after_help = AFTER_HELP)]
 pub struct MeshArgs {
     /// ANSYS node file (`id x y z` per line, metres)
     #[arg(
@@ -41,6 +34,20 @@ pub struct MeshArgs {
     #[arg(long)]
     pub json: bool,
 }
+
+const AFTER_HELP: &str =
+    "Prints node and element counts, bounding box (cm), volume (cm3), element volume range, a \
+histogram of the scaled Jacobian (min over corners of det J / product of edge lengths), and the \
+degenerate (det J <= 0 at a corner or Gauss point) and near-inverted (scaled Jacobian below \
+--threshold) elements, numbered as in the .elem file.
+
+--artisynth DIR reads the whole ArtiSynth tongue folder (mesh, muscle macros, attachments, \
+palate) and reports in glossa's frame: x anterior, y up, z left, z = 0 midsagittal. \
+--node/--elem read one ANSYS mesh and report in the file's own axes.
+
+Examples:
+  glossa mesh --artisynth ../shared/reference/artisynth-tongue
+  glossa mesh --node tongue.node --elem tongue.elem --json";
 
 /// What gets printed, gathered once for both output forms.
 struct Summary {
