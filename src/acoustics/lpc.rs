@@ -1,0 +1,125 @@
+//! Linear-prediction formant analysis of audio (autocorrelation method, Levinson–Durbin; roots
+//! of the predictor polynomial by companion-matrix eigenvalues). An independent check of the
+//! synthesis: it sees only samples, not the tube model.
+use super::formants::Formant;
+use nalgebra::DMatrix;
+use std::f64::consts::PI;
+
+/// Predictor `a` (a[0] = 1) of order `p` minimising the forward error of `x`, by Levinson–Durbin
+/// on the biased autocorrelation (Makhoul 1975). Returns `None` if `x` has no energy.
+pub fn lpc_autocorrelation(x: &[f64], p: usize) -> Option<Vec<f64>> {
+    let r: Vec<f64> = (0..=p)
+        .map(|k| x.iter().zip(&x[k.min(x.len())..]).map(|(a, b)| a * b).sum())
+        .collect();
+    if !(r[0] > 0.0) {
+        return None;
+    }
+    let mut a = vec![0.0; p + 1];
+    a[0] = 1.0;
+    let mut err = r[0];
+    for i in 1..=p {
+        let acc: f64 = (0..i).map(|j| a[j] * r[i - j]).sum();
+        let k = -acc / err;
+        let prev = a.clone();
+        for j in 1..i {
+            a[j] = prev[j] + k * prev[i - j];
+        }
+        a[i] = k;
+        err *= 1.0 - k * k;
+        if !(err > 0.0) {
+            return None;
+        }
+    }
+    Some(a)
+}
+
+/// Formants from one frame: pre-emphasis (+6 dB/oct above 50 Hz), Hamming window, LPC of order
+/// `order`, then the poles in (`f_min`, `f_max`) with bandwidth < `max_bw`, sorted by frequency.
+pub fn frame_formants(frame: &[f64], fs: f64, order: usize, f_max: f64) -> Vec<Formant> {
+    let n = frame.len();
+    if n <= order + 1 {
+        return Vec::new();
+    }
+    let alpha = (-2.0 * PI * 50.0 / fs).exp();
+    let x: Vec<f64> = (0..n)
+        .map(|i| {
+            let pre = frame[i] - if i > 0 { alpha * frame[i - 1] } else { 0.0 };
+            pre * (0.54 - 0.46 * (2.0 * PI * i as f64 / (n - 1) as f64).cos())
+        })
+        .collect();
+    let Some(a) = lpc_autocorrelation(&x, order) else {
+        return Vec::new();
+    };
+    // Companion matrix of z^p + a1 z^(p−1) + … + ap.
+    let mut c = DMatrix::<f64>::zeros(order, order);
+    for j in 0..order {
+        c[(0, j)] = -a[j + 1];
+    }
+    for i in 1..order {
+        c[(i, i - 1)] = 1.0;
+    }
+    let mut out: Vec<Formant> = c
+        .complex_eigenvalues()
+        .iter()
+        .filter(|z| z.im > 0.0)
+        .map(|z| Formant {
+            freq_hz: z.arg() * fs / (2.0 * PI),
+            bandwidth_hz: -z.norm().ln() * fs / PI,
+        })
+        .filter(|f| f.freq_hz > 90.0 && f.freq_hz < f_max && f.bandwidth_hz < 700.0)
+        .collect();
+    out.sort_by(|a, b| a.freq_hz.total_cmp(&b.freq_hz));
+    out
+}
+
+/// Median formant tracks over 40 ms frames every 10 ms (the middle 80 % of the signal):
+/// F1…F`count` per frame, medians of the frames that found all of them.
+pub fn track_formants(x: &[f64], fs: f64, order: usize, f_max: f64, count: usize) -> Vec<f64> {
+    let (len, hop) = ((0.04 * fs) as usize, (0.01 * fs) as usize);
+    let (lo, hi) = (x.len() / 10, x.len() - x.len() / 10);
+    let mut tracks: Vec<Vec<f64>> = vec![Vec::new(); count];
+    let mut start = lo;
+    while start + len <= hi {
+        let f = frame_formants(&x[start..start + len], fs, order, f_max);
+        if f.len() >= count {
+            for (t, fm) in tracks.iter_mut().zip(&f) {
+                t.push(fm.freq_hz);
+            }
+        }
+        start += hop;
+    }
+    tracks
+        .into_iter()
+        .filter(|t| !t.is_empty())
+        .map(|mut t| {
+            t.sort_by(f64::total_cmp);
+            t[t.len() / 2]
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A two-pole resonator driven by a −6 dB/oct pulse train (what pre-emphasis flattens):
+    /// LPC recovers its pole.
+    #[test]
+    fn recovers_a_resonator() {
+        let (fs, f, b) = (16000.0, 800.0, 60.0);
+        let r = (-PI * b / fs).exp();
+        let (a1, a2) = (-2.0 * r * (2.0 * PI * f / fs).cos(), r * r);
+        let alpha = (-2.0 * PI * 50.0 / fs).exp();
+        let (mut e, mut y) = (0.0, vec![0.0; 4000]);
+        for i in 0..y.len() {
+            e = if i % 160 == 0 { 1.0 } else { 0.0 } + alpha * e;
+            y[i] = e
+                - a1 * if i > 0 { y[i - 1] } else { 0.0 }
+                - a2 * if i > 1 { y[i - 2] } else { 0.0 };
+        }
+        let a = lpc_autocorrelation(&y, 3).unwrap();
+        assert!(a.iter().all(|v| v.is_finite()));
+        let t = track_formants(&y, fs, 2, 5000.0, 1);
+        assert!((t[0] / f - 1.0).abs() < 0.02, "{t:?}");
+    }
+}
