@@ -11,7 +11,7 @@ pub fn lpc_autocorrelation(x: &[f64], p: usize) -> Option<Vec<f64>> {
     let r: Vec<f64> = (0..=p)
         .map(|k| x.iter().zip(&x[k.min(x.len())..]).map(|(a, b)| a * b).sum())
         .collect();
-    if !(r[0] > 0.0) {
+    if r[0].is_nan() || r[0] <= 0.0 {
         return None;
     }
     let mut a = vec![0.0; p + 1];
@@ -26,7 +26,7 @@ pub fn lpc_autocorrelation(x: &[f64], p: usize) -> Option<Vec<f64>> {
         }
         a[i] = k;
         err *= 1.0 - k * k;
-        if !(err > 0.0) {
+        if err.is_nan() || err <= 0.0 {
             return None;
         }
     }

@@ -69,44 +69,40 @@ pub fn transfer_function(af: &AreaFunction, opts: &TractOptions, freqs_hz: &[f64
     let n = freqs_hz.len();
     let omegas: Vec<f64> = freqs_hz.iter().map(|f| 2.0 * PI * f.max(0.0)).collect();
     let props: Vec<Propagation> = omegas.iter().map(|&w| propagation(w, opts)).collect();
-    let mut p: Vec<C64> = omegas
+    // State and per-length coefficients as separate real arrays (structure of arrays), so the
+    // inner loop over frequencies vectorises.
+    let zl: Vec<C64> = omegas
         .iter()
         .map(|&w| load_impedance(af, opts, w))
         .collect();
-    let mut u = vec![C64::new(1.0, 0.0); n];
-    // Per-length cache: cosh x, γ·sinh x, sinh x/γ for every frequency.
+    let mut st = [
+        zl.iter().map(|z| z.re).collect(),
+        zl.iter().map(|z| z.im).collect(),
+        vec![1.0; n],
+        vec![0.0; n],
+    ];
+    let mut co: [Vec<f64>; 6] = std::array::from_fn(|_| vec![0.0; n]);
     let mut cache_len = f64::NAN;
-    let (mut ch, mut gsh, mut shg) = (
-        vec![C64::default(); n],
-        vec![C64::default(); n],
-        vec![C64::default(); n],
-    );
     for s in af.sections.iter().rev() {
         if s.length_m != cache_len {
             cache_len = s.length_m;
-            for k in 0..n {
-                let x = props[k].sigma_over_c * s.length_m;
-                let (e, ei) = (x.exp(), (-x).exp());
-                let sh = (e - ei) * 0.5;
-                ch[k] = (e + ei) * 0.5;
-                gsh[k] = sh * props[k].gamma;
-                shg[k] = sh / props[k].gamma;
+            for (k, p) in props.iter().enumerate() {
+                let x = p.sigma_over_c * s.length_m;
+                let e = x.exp();
+                let ei = e.inv();
+                let (ch, sh) = ((e + ei) * 0.5, (e - ei) * 0.5);
+                let (gsh, shg) = (sh * p.gamma, sh / p.gamma);
+                [co[0][k], co[1][k], co[2][k], co[3][k], co[4][k], co[5][k]] =
+                    [ch.re, ch.im, gsh.re, gsh.im, shg.re, shg.im];
             }
         }
         let zc = AIR_DENSITY * SOUND_SPEED / s.area_m2;
-        let yc = 1.0 / zc;
-        for k in 0..n {
-            let (pk, uk) = (p[k], u[k]);
-            p[k] = ch[k] * pk + gsh[k] * (uk * zc);
-            u[k] = shg[k] * (pk * yc) + ch[k] * uk;
-        }
+        step(&mut st, &co, zc, 1.0 / zc);
     }
-    omegas
-        .iter()
-        .zip(&u)
-        .map(|(&w, &ug)| {
-            if w > 0.0 {
-                finite(ug.inv())
+    (0..n)
+        .map(|k| {
+            if omegas[k] > 0.0 {
+                finite(C64::new(st[2][k], st[3][k]).inv())
             } else {
                 C64::new(1.0, 0.0)
             }
@@ -114,9 +110,51 @@ pub fn transfer_function(af: &AreaFunction, opts: &TractOptions, freqs_hz: &[f64
         .collect()
 }
 
-/// H at a single frequency (used by the formant refinement).
+/// One section for all frequencies: `p ← ch·p + Zc·γsh·u`, `u ← (sh/γ)/Zc·p + ch·u`.
+fn step(st: &mut [Vec<f64>; 4], co: &[Vec<f64>; 6], zc: f64, yc: f64) {
+    let [pr, pi, ur, ui] = st;
+    let n = pr.len();
+    let (pr, pi, ur, ui) = (&mut pr[..n], &mut pi[..n], &mut ur[..n], &mut ui[..n]);
+    let (cr, ci, gr, gi, sr, si) = (
+        &co[0][..n],
+        &co[1][..n],
+        &co[2][..n],
+        &co[3][..n],
+        &co[4][..n],
+        &co[5][..n],
+    );
+    for k in 0..n {
+        let (a, b, c, d) = (pr[k], pi[k], ur[k], ui[k]);
+        let (gzr, gzi) = (gr[k] * zc, gi[k] * zc);
+        let (syr, syi) = (sr[k] * yc, si[k] * yc);
+        pr[k] = cr[k] * a - ci[k] * b + gzr * c - gzi * d;
+        pi[k] = cr[k] * b + ci[k] * a + gzr * d + gzi * c;
+        ur[k] = syr * a - syi * b + cr[k] * c - ci[k] * d;
+        ui[k] = syr * b + syi * a + cr[k] * d + ci[k] * c;
+    }
+}
+
+/// H at a single frequency, the same recursion as [`transfer_function`] without allocation
+/// (the formant refinement calls it a few hundred times per tract).
 pub fn transfer_function_at(af: &AreaFunction, opts: &TractOptions, f_hz: f64) -> C64 {
-    transfer_function(af, opts, &[f_hz])[0]
+    let w = 2.0 * PI * f_hz;
+    if w.is_nan() || w <= 0.0 {
+        return C64::new(1.0, 0.0);
+    }
+    let pr = propagation(w, opts);
+    let (mut p, mut u) = (load_impedance(af, opts, w), C64::new(1.0, 0.0));
+    let (mut cache_len, mut ch, mut gsh, mut shg) = (f64::NAN, u, u, u);
+    for s in af.sections.iter().rev() {
+        if s.length_m != cache_len {
+            cache_len = s.length_m;
+            let e = (pr.sigma_over_c * s.length_m).exp();
+            let sh = (e - e.inv()) * 0.5;
+            (ch, gsh, shg) = ((e + e.inv()) * 0.5, sh * pr.gamma, sh / pr.gamma);
+        }
+        let zc = AIR_DENSITY * SOUND_SPEED / s.area_m2;
+        (p, u) = (ch * p + gsh * (u * zc), shg * (p / zc) + ch * u);
+    }
+    finite(u.inv())
 }
 
 /// Sound pressure at `distance_m` in front of the lips per unit glottal volume velocity,
@@ -145,5 +183,33 @@ fn finite(z: C64) -> C64 {
         z
     } else {
         C64::new(1e300, 0.0)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The vectorised and the single-frequency paths are the same recursion; the explicit
+    /// matrix product K₁…K_N gives the same H = 1/(C·Z_L + D).
+    #[test]
+    fn three_paths_agree() {
+        let af =
+            AreaFunction::from_cm(&[(0.5, 2.0), (0.5, 0.3), (0.7, 6.0), (0.3, 6.0), (2.0, 3.3)])
+                .unwrap();
+        for opts in [TractOptions::default(), TractOptions::lossless(false)] {
+            let grid = frequency_grid(5000.0, 37);
+            for (h, &f) in transfer_function(&af, &opts, &grid).iter().zip(&grid) {
+                let k = chain_matrix(&af, &opts, f);
+                let zl = load_impedance(&af, &opts, 2.0 * PI * f);
+                let want = (k[1][0] * zl + k[1][1]).inv();
+                assert!((h - want).norm() < 1e-9 * want.norm(), "{f}: {h} vs {want}");
+                assert!((transfer_function_at(&af, &opts, f) - want).norm() < 1e-9 * want.norm());
+            }
+        }
+        assert_eq!(
+            transfer_function(&af, &TractOptions::default(), &[0.0])[0],
+            C64::new(1.0, 0.0)
+        );
     }
 }
