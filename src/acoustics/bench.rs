@@ -36,8 +36,8 @@ fn time_ms(reps: usize, mut f: impl FnMut()) -> serde_json::Value {
     json!({ "median": t[reps / 2], "max": t[reps - 1], "reps": reps })
 }
 
-/// `{"transfer_function_ms": {median, max, reps}, "formants_ms": {…}, "sections": 80,
-/// "frequencies": 1024}`; full loss model with radiation.
+/// `{"transfer_function_ms": {median, max, reps}, "transfer_function_varied_lengths_ms": {…},
+/// "formants_ms": {…}, "sections": 80, "frequencies": 1024}`; full losses with radiation.
 pub fn bench() -> serde_json::Value {
     let af = bench_tract();
     let opts = TractOptions::default();
@@ -45,11 +45,24 @@ pub fn bench() -> serde_json::Value {
     let tf = time_ms(200, || {
         std::hint::black_box(transfer_function(&af, &opts, std::hint::black_box(&grid)));
     });
+    // Same tract with every section length different (cosh/sinh cache misses every section).
+    let mut varied = af.clone();
+    for (i, sec) in varied.sections.iter_mut().enumerate() {
+        sec.length_m *= 1.0 + 0.002 * (i as f64 - 40.0) / 40.0;
+    }
+    let tf_var = time_ms(100, || {
+        std::hint::black_box(transfer_function(
+            &varied,
+            &opts,
+            std::hint::black_box(&grid),
+        ));
+    });
     let fm = time_ms(50, || {
         std::hint::black_box(formants(&af, &opts));
     });
     json!({
         "transfer_function_ms": tf,
+        "transfer_function_varied_lengths_ms": tf_var,
         "formants_ms": fm,
         "sections": af.sections.len(),
         "frequencies": grid.len(),

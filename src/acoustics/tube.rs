@@ -69,6 +69,7 @@ pub fn transfer_function(af: &AreaFunction, opts: &TractOptions, freqs_hz: &[f64
     let n = freqs_hz.len();
     let omegas: Vec<f64> = freqs_hz.iter().map(|f| 2.0 * PI * f.max(0.0)).collect();
     let props: Vec<Propagation> = omegas.iter().map(|&w| propagation(w, opts)).collect();
+    let inv_gamma: Vec<C64> = props.iter().map(|p| p.gamma.inv()).collect();
     // State and per-length coefficients as separate real arrays (structure of arrays), so the
     // inner loop over frequencies vectorises.
     let zl: Vec<C64> = omegas
@@ -91,7 +92,7 @@ pub fn transfer_function(af: &AreaFunction, opts: &TractOptions, freqs_hz: &[f64
                 let e = x.exp();
                 let ei = e.inv();
                 let (ch, sh) = ((e + ei) * 0.5, (e - ei) * 0.5);
-                let (gsh, shg) = (sh * p.gamma, sh / p.gamma);
+                let (gsh, shg) = (sh * p.gamma, sh * inv_gamma[k]);
                 [co[0][k], co[1][k], co[2][k], co[3][k], co[4][k], co[5][k]] =
                     [ch.re, ch.im, gsh.re, gsh.im, shg.re, shg.im];
             }
