@@ -6,7 +6,7 @@ use crate::fem::hex8::Hex8Ref;
 use crate::muscle::effect::{Fibre, FibrePoint};
 use crate::muscle::units::{unit_index, N_UNITS};
 use crate::speaker::anatomy::{PathPoint, Speaker};
-use crate::speaker::mesh::TriSurface;
+use crate::speaker::mesh::{HexMesh, TriSurface};
 use crate::speaker::mesher::{TongueMesh, CM};
 use crate::speaker::surfaces::{merge, sweep};
 use crate::system::points::{DofLayout, Hinge, PointKind, Points};
@@ -25,7 +25,10 @@ enum Body {
 pub struct Model {
     pub speaker: Speaker,
     pub level: u32,
-    pub tongue: TongueMesh,
+    /// The tongue's hexahedral mesh at rest (metres).
+    pub mesh: HexMesh,
+    /// The structured lattice when the mesh came from the mesher (None for imported meshes).
+    pub lattice: Option<TongueMesh>,
     pub elements: Arc<Vec<Hex8Ref>>,
     pub points: Points,
     pub n_nodes: usize,
@@ -285,7 +288,8 @@ impl Model {
         Ok(Model {
             speaker,
             level,
-            tongue,
+            mesh: tongue.mesh.clone(),
+            lattice: Some(tongue),
             elements: Arc::new(elements),
             points,
             n_nodes,
