@@ -153,6 +153,12 @@ impl System {
         Ok(scratch.energy)
     }
 
+    /// Net force on every point from the last evaluation (N): at fixed points this is minus the
+    /// reaction the support must supply.
+    pub fn point_forces(&self) -> &[Vector3<f64>] {
+        &self.asm.force
+    }
+
     pub fn reset_stats(&mut self) {
         for s in &mut self.stats {
             s.calls = 0;
