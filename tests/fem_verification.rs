@@ -31,14 +31,19 @@ fn patch_test_homogeneous_deformation_is_exact() {
         let mut sys = rig.system(mat, Some((vol, mixed)), &[]);
         let mut q = sys.points.rest_q();
         let mut solver = StaticSolver::new(&sys);
-        let st = solver.solve(&mut sys, &mut q, &ZERO, 0.0, &NewtonOptions::default()).unwrap();
+        let st = solver
+            .solve(&mut sys, &mut q, &ZERO, 0.0, &NewtonOptions::default())
+            .unwrap();
         assert!(st.converged);
         let x = sys.positions(&q);
         let mut worst: f64 = 0.0;
         for (p, x0) in mesh.nodes.iter().enumerate() {
             worst = worst.max((x[p] - f * x0).norm());
         }
-        assert!(worst < 1e-9, "patch test (mixed = {mixed}): interior nodes off F·X by {worst:.2e} m");
+        assert!(
+            worst < 1e-9,
+            "patch test (mixed = {mixed}): interior nodes off F·X by {worst:.2e} m"
+        );
     }
 }
 
@@ -86,13 +91,27 @@ fn uniaxial_stretch_matches_closed_form() {
     let mat: Arc<dyn Material> = Arc::new(IsochoricI1::NeoHookean { mu });
     let mut sys = rig.system(mat, Some((vol, true)), &[]);
     let mut q = sys.points.rest_q();
-    StaticSolver::new(&sys).solve(&mut sys, &mut q, &ZERO, 0.0, &NewtonOptions::default()).unwrap();
+    StaticSolver::new(&sys)
+        .solve(&mut sys, &mut q, &ZERO, 0.0, &NewtonOptions::default())
+        .unwrap();
     let mut ev = sys.new_eval();
     sys.evaluate(&q, &ZERO, 0.0, false, &mut ev).unwrap();
     let f = sys.point_forces();
     // Internal force on the x = L face nodes is −(reaction); the support pulls with +P11·A0.
-    let pull: f64 = mesh.nodes.iter().enumerate().filter(|(_, x)| (x.x - 1.0).abs() < 1e-12).map(|(p, _)| -f[p].x).sum();
-    let side: f64 = mesh.nodes.iter().enumerate().filter(|(_, x)| (x.y - 1.0).abs() < 1e-12 && x.x > 1e-12 && x.x < 1.0 - 1e-12).map(|(p, _)| f[p].y).sum();
+    let pull: f64 = mesh
+        .nodes
+        .iter()
+        .enumerate()
+        .filter(|(_, x)| (x.x - 1.0).abs() < 1e-12)
+        .map(|(p, _)| -f[p].x)
+        .sum();
+    let side: f64 = mesh
+        .nodes
+        .iter()
+        .enumerate()
+        .filter(|(_, x)| (x.y - 1.0).abs() < 1e-12 && x.x > 1e-12 && x.x < 1.0 - 1e-12)
+        .map(|(p, _)| f[p].y)
+        .sum();
     let rel = (pull - p11).abs() / p11;
     eprintln!("uniaxial λ = {lambda}: lateral stretch {lat:.5}, P11 closed form {p11:.3} Pa, FEM {pull:.3} N on 1 m²");
     assert!(rel < 1e-8, "reaction {pull} vs closed form {p11}");
@@ -110,34 +129,63 @@ fn cantilever_tip_deflection_matches_beam_theory() {
     let p_total = 1.0; // N: δ/L ≈ 4e-4, well inside small deflection
     let inertia = h * h.powi(3) / 12.0;
     let area = h * h;
-    let beam = p_total * len.powi(3) / (3.0 * e_mod * inertia) + p_total * len / (5.0 / 6.0 * mu * area);
+    let beam =
+        p_total * len.powi(3) / (3.0 * e_mod * inertia) + p_total * len / (5.0 / 6.0 * mu * area);
     let mut errors = Vec::new();
     for n in [[10, 2, 2], [20, 4, 4], [40, 8, 8]] {
         let l = [len, h, h];
         let mesh = box_mesh(l, n, 0.0);
         let rig = Rig::new(&mesh, |_, x| x.x.abs() < 1e-12).unwrap();
         // Consistent nodal loads on the tip face (bilinear face: weights 1, 1/2, 1/4).
-        let tip: Vec<usize> = (0..mesh.nodes.len()).filter(|&p| (mesh.nodes[p].x - len).abs() < 1e-12).collect();
+        let tip: Vec<usize> = (0..mesh.nodes.len())
+            .filter(|&p| (mesh.nodes[p].x - len).abs() < 1e-12)
+            .collect();
         let weight = |x: &Vector3<f64>| {
-            let edge = |v: f64| if v.abs() < 1e-12 || (v - h).abs() < 1e-12 { 0.5 } else { 1.0 };
+            let edge = |v: f64| {
+                if v.abs() < 1e-12 || (v - h).abs() < 1e-12 {
+                    0.5
+                } else {
+                    1.0
+                }
+            };
             edge(x.y) * edge(x.z)
         };
         let wsum: f64 = tip.iter().map(|&p| weight(&mesh.nodes[p])).sum();
-        let loads: Vec<(usize, Vector3<f64>)> = tip.iter().map(|&p| (p, Vector3::new(0.0, -p_total * weight(&mesh.nodes[p]) / wsum, 0.0))).collect();
+        let loads: Vec<(usize, Vector3<f64>)> = tip
+            .iter()
+            .map(|&p| {
+                (
+                    p,
+                    Vector3::new(0.0, -p_total * weight(&mesh.nodes[p]) / wsum, 0.0),
+                )
+            })
+            .collect();
         let mat: Arc<dyn Material> = Arc::new(IsochoricI1::NeoHookean { mu });
         let mut sys = rig.system(mat, Some((Volumetric::from_poisson(mu, nu), true)), &loads);
         let mut q = sys.points.rest_q();
-        StaticSolver::new(&sys).solve(&mut sys, &mut q, &ZERO, 0.0, &NewtonOptions::default()).unwrap();
+        StaticSolver::new(&sys)
+            .solve(&mut sys, &mut q, &ZERO, 0.0, &NewtonOptions::default())
+            .unwrap();
         let x = sys.positions(&q);
-        let defl: f64 = tip.iter().map(|&p| mesh.nodes[p].y - x[p].y).sum::<f64>() / tip.len() as f64;
+        let defl: f64 =
+            tip.iter().map(|&p| mesh.nodes[p].y - x[p].y).sum::<f64>() / tip.len() as f64;
         let err = (defl - beam).abs() / beam;
-        eprintln!("cantilever {n:?}: FEM {defl:.4e} m, beam theory {beam:.4e} m, error {:.1}%", err * 100.0);
+        eprintln!(
+            "cantilever {n:?}: FEM {defl:.4e} m, beam theory {beam:.4e} m, error {:.1}%",
+            err * 100.0
+        );
         errors.push(err);
     }
-    assert!(errors[1] < errors[0] && errors[2] < errors[1], "refinement must reduce the error: {errors:?}");
+    assert!(
+        errors[1] < errors[0] && errors[2] < errors[1],
+        "refinement must reduce the error: {errors:?}"
+    );
     // Richardson extrapolation of the two finest meshes with the observed order.
     let order = (errors[1] / errors[2]).log2();
     eprintln!("observed order of convergence {order:.2}");
     assert!(order > 1.0, "bending error converges at order {order:.2}");
-    assert!(errors[2] < 0.04, "finest mesh within 4% of beam theory: {errors:?}");
+    assert!(
+        errors[2] < 0.04,
+        "finest mesh within 4% of beam theory: {errors:?}"
+    );
 }

@@ -59,6 +59,9 @@ pub struct DynamicSolver {
     s_vals: Vec<f64>,
     kv: Vec<f64>,
     r: Vec<f64>,
+    /// K_F at the start of the step: the damping matrix βK_F is frozen over one step so that the
+    /// Newton Jacobian is exact (as ArtiSynth does).
+    kf_damp: Vec<f64>,
 }
 
 impl DynamicSolver {
@@ -70,6 +73,7 @@ impl DynamicSolver {
             s_vals: vec![0.0; p.nnz()],
             kv: vec![0.0; p.n],
             r: vec![0.0; p.n],
+            kf_damp: vec![0.0; p.nnz()],
         }
     }
 
@@ -157,10 +161,8 @@ impl DynamicSolver {
         let n = st.q.len();
         let (alpha, beta) = (sys.alpha, sys.beta);
         let trap = opt.integrator == Integrator::Trapezoidal;
-        // Predictor.
-        let mut q1: Vec<f64> = (0..n)
-            .map(|i| st.q[i] + h * st.v[i] + if trap { 0.5 * h * h * st.a[i] } else { 0.0 })
-            .collect();
+        // Predictor: constant velocity (an acceleration term overshoots when forces step on).
+        let mut q1: Vec<f64> = (0..n).map(|i| st.q[i] + h * st.v[i]).collect();
         let t1 = st.t + h;
         let (cv, cm) = if trap {
             (2.0 / h, 4.0 / (h * h))
@@ -184,21 +186,23 @@ impl DynamicSolver {
             }
         };
         let mut converged = false;
-        for _ in 0..opt.max_newton.max(1) {
+        for it in 0..opt.max_newton.max(1) {
             sys.evaluate(&q1, act, t1, true, &mut self.eval)
                 .map_err(|e| eval_error(e, "dynamic step"))?;
+            if it == 0 {
+                self.kf_damp.copy_from_slice(&self.eval.kf);
+            }
             let v1: Vec<f64> = (0..n).map(|i| vel(&q1, i)).collect();
             let p = &sys.pattern;
-            sym_upper_matvec(n, &p.col_ptr, &p.row_idx, &self.eval.kf, &v1, &mut self.kv);
+            sym_upper_matvec(n, &p.col_ptr, &p.row_idx, &self.kf_damp, &v1, &mut self.kv);
             for i in 0..n {
                 let m = sys.mass[i];
                 self.r[i] =
                     self.eval.force[i] - alpha * m * v1[i] - beta * self.kv[i] - m * acc(&q1, i);
             }
-            let cf = 1.0 + beta * cv;
             let cmm = cm + alpha * cv;
             for k in 0..self.s_vals.len() {
-                self.s_vals[k] = cf * self.eval.kf[k] + self.eval.ko[k];
+                self.s_vals[k] = self.eval.kf[k] + beta * cv * self.kf_damp[k] + self.eval.ko[k];
             }
             for d in 0..n {
                 self.s_vals[p.diag_index(d)] += cmm * sys.mass[d];

@@ -74,6 +74,11 @@ impl SymSolver {
             Default::default(),
         );
         self.factored = true;
+        if let Err(e) = &res {
+            if std::env::var("GLOSSA_DEBUG").is_ok() {
+                eprintln!("ldlt: {e:?}");
+            }
+        }
         res.is_ok()
     }
 
