@@ -192,7 +192,9 @@ impl Volumetric {
 mod tests {
     use super::*;
 
-    fn check_tangent(m: &dyn Fn(&Matrix3<f64>, Option<&mut Tangent>) -> Matrix3<f64>) {
+    type Law<'a> = &'a dyn Fn(&Matrix3<f64>, Option<&mut Tangent>) -> Matrix3<f64>;
+
+    fn check_tangent(m: Law) {
         let f = Matrix3::new(1.1, 0.05, -0.02, 0.03, 0.95, 0.04, -0.01, 0.02, 1.02);
         let mut t = Tangent::zeros();
         m(&f, Some(&mut t));

@@ -6,11 +6,15 @@ use crate::system::assembly::{Assembly, PatternBuilder, SlotRef};
 use nalgebra::{Matrix3, SMatrix, Vector3};
 use std::sync::Arc;
 
+/// A Gauss-point law: (F, optional tangent out) → (P, energy density).
+pub(crate) type StressFn<'a> =
+    &'a dyn Fn(&Matrix3<f64>, Option<&mut Tangent>) -> (Matrix3<f64>, f64);
+
 /// Element stiffness blocks: K_ab,ik = Σ_q w_q Σ_JL G_aJ A_iJkL G_bL for the upper triangle a ≤ b.
 pub(crate) fn add_element(
     e: &Hex8Ref,
     x: &[Vector3<f64>; 8],
-    stress: &dyn Fn(&Matrix3<f64>, Option<&mut Tangent>) -> (Matrix3<f64>, f64),
+    stress: StressFn,
     want_k: bool,
     forces: &mut [Vector3<f64>; 8],
     kblocks: &mut [Matrix3<f64>; 36],

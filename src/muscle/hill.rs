@@ -105,7 +105,7 @@ mod tests {
     #[test]
     fn eq_2_7_values() {
         assert!((sigma_active(0.0).0 - 0.164).abs() < 1e-12);
-        let e = 0.1;
+        let e: f64 = 0.1;
         let want = 1.161 * e.powi(4) + 0.243 * e.powi(3) - 1.376 * e * e + 0.235 * e + 0.164;
         assert!((sigma_active(e).0 - want).abs() < 1e-12);
         assert_eq!(sigma_active(-0.2).0, 0.0);

@@ -186,7 +186,7 @@ impl Speaker {
             );
         }
         let m = &self.material;
-        if !(m.young > 0.0) || !(m.poisson > -1.0 && m.poisson < 0.5) {
+        if !(m.young > 0.0 && m.poisson > -1.0 && m.poisson < 0.5) {
             return Err(format!(
                 "material: young must be > 0 and poisson in (-1, 0.5), got {} and {}",
                 m.young, m.poisson
