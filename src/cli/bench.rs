@@ -114,3 +114,51 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     }
     Ok(())
 }
+
+/// [`bench_level`] for the imported ArtiSynth tongue in `dir` (default speaker's bones), with the
+/// same JSON keys, so the real 740-hex mesh can be compared with the fan meshes. Only units that
+/// have fibres on this mesh are timed (a unit without fibres would time an empty solve).
+pub fn bench_artisynth(dir: &std::path::Path) -> Result<Value> {
+    use crate::speaker::anatomy::Speaker;
+    let model = crate::speaker::import::model::artisynth_model(dir, &Speaker::default_speaker())?;
+    let n_el = model.elements.len();
+    let with_fibres: Vec<usize> = (0..N_UNITS)
+        .filter(|&u| !model.units[u].is_empty())
+        .collect();
+    let mut sim = Simulator::new(model, &EffectOptions::default());
+    let rest = sim.rest_q();
+    let (mut times, mut iters) = (Vec::new(), Vec::new());
+    for &u in &with_fibres {
+        let mut a = [0.0; N_UNITS];
+        a[u] = 0.2;
+        sim.q = rest.clone();
+        let t0 = Instant::now();
+        let st = sim.equilibrate(&a, 0.0)?;
+        times.push(t0.elapsed().as_secs_f64() * 1e3);
+        iters.push(st.iterations as f64);
+    }
+    sim.q = rest;
+    sim.equilibrate(&[0.0; N_UNITS], 0.0)?;
+    let mut a = [0.0; N_UNITS];
+    a[2] = 0.3;
+    let mut st = sim.start_dynamic(&a, 0.0)?;
+    let mut steps = Vec::new();
+    for _ in 0..40 {
+        let t0 = Instant::now();
+        sim.step(&mut st, &a, 0.005)?;
+        steps.push(t0.elapsed().as_secs_f64() * 1e3);
+    }
+    let mut sorted = steps.clone();
+    sorted.sort_by(f64::total_cmp);
+    let total: f64 = steps.iter().sum();
+    Ok(json!({
+        "mesh": "artisynth",
+        "elements": n_el,
+        "dofs": sim.system.n_dofs(),
+        "units_timed": with_fibres.iter().map(|&u| crate::muscle::units::UNIT_NAMES[u]).collect::<Vec<_>>(),
+        "static_equilibrium_ms": stats(times),
+        "newton_iterations": stats(iters),
+        "dynamic_step_ms": {"median": sorted[sorted.len() / 2], "max": sorted[sorted.len() - 1]},
+        "realtime_factor_dt5ms": 200.0 / total,
+    }))
+}

@@ -7,6 +7,7 @@ pub mod ansys;
 pub mod apdl;
 pub mod fibres;
 pub mod frame;
+pub mod model;
 pub mod obj;
 mod tongue;
 

@@ -1,0 +1,412 @@
+//! The imported ArtiSynth tongue as a simulable [`Model`]: its hex mesh is the tongue, its
+//! attachment lists bind nodes to the default speaker's jaw and hyoid, its fibre chains become
+//! the control units' fibres.
+//!
+//! The default speaker's bones are drawn for the speaker's own (fan-meshed) tongue, which sits
+//! elsewhere and has another shape. They are moved rigidly, not rescaled, so every bone keeps its
+//! published dimensions:
+//! - jaw landmarks (hinge, centre of mass, incisor, outline, jaw muscle ends) and skull-fixed
+//!   points (muscle origins, pharynx/roof walls) are translated by `d_jaw`, the vector that takes
+//!   the speaker's GG attachment `speaker.tongue.attachment` onto the centroid of the ArtiSynth
+//!   jaw-attachment nodes (midsagittal, z = 0) — the tongue hangs from the genial tubercle in both;
+//! - hyoid points (body, muscle ends on it) are translated by `d_hyoid`, which puts the hyoid
+//!   body at the centroid of the ArtiSynth hyoid-attachment nodes (midsagittal), because those
+//!   nodes are carried by the hyoid and a body far from them would give it a spurious lever.
+use super::tongue::{centroid, load_artisynth_tongue, ImportedTongue};
+use crate::error::{GlossaError, Result};
+use crate::fem::hex8::Hex8Ref;
+use crate::model::{Model, BONE_DENSITY};
+use crate::muscle::effect::{Fibre, FibrePoint};
+use crate::muscle::units::{unit_index, N_UNITS};
+use crate::speaker::anatomy::{PathPoint, Speaker};
+use crate::speaker::mesher::CM;
+use crate::speaker::surfaces::{merge, sweep};
+use crate::system::points::{DofLayout, Hinge, PointKind, Points};
+use nalgebra::Vector3;
+use std::path::Path;
+use std::sync::Arc;
+
+/// Number of tongue posture points (the twelfth is the lower incisor).
+const N_TONGUE_POSTURE: usize = 11;
+
+/// How the default speaker's bones were moved onto the imported tongue (cm, glossa frame).
+#[derive(Debug, Clone, Copy)]
+pub struct BonePlacement {
+    pub d_jaw_cm: [f64; 2],
+    pub d_hyoid_cm: [f64; 2],
+}
+
+impl BonePlacement {
+    fn jaw(&self, p: [f64; 2]) -> [f64; 2] {
+        [p[0] + self.d_jaw_cm[0], p[1] + self.d_jaw_cm[1]]
+    }
+    fn hyoid(&self, p: [f64; 2]) -> [f64; 2] {
+        [p[0] + self.d_hyoid_cm[0], p[1] + self.d_hyoid_cm[1]]
+    }
+}
+
+/// The translations of [`BonePlacement`] for this tongue and speaker (see the module doc).
+pub fn bone_placement(t: &ImportedTongue, speaker: &Speaker) -> BonePlacement {
+    let jc = centroid(&t.mesh.nodes, &t.jaw_nodes) / CM;
+    let hc = centroid(&t.mesh.nodes, &t.hyoid_nodes) / CM;
+    let a = speaker.tongue.attachment;
+    let h = speaker.hyoid.position;
+    BonePlacement {
+        d_jaw_cm: [jc.x - a[0], jc.y - a[1]],
+        d_hyoid_cm: [hc.x - h[0], hc.y - h[1]],
+    }
+}
+
+/// Midsagittal contour nodes ordered from the tip over the dorsum to the root.
+///
+/// `tongueContourNodes.txt` lists the outline nodes in no particular order, and they are not
+/// joined by mesh edges, so the order is geometric: polar angle about the contour's centroid in
+/// the (x, y) plane, sweeping counter-clockwise seen from +z (anterior → up → posterior) from the
+/// most anterior node (the tip), and ending where the sweep reaches the direction of the hyoid
+/// attachment (the root descends to the hyoid; beyond it the outline returns along the floor).
+pub fn dorsum_nodes(t: &ImportedTongue) -> Vec<usize> {
+    let x = &t.mesh.nodes;
+    let c = centroid(x, &t.contour_nodes);
+    let hc = centroid(x, &t.hyoid_nodes);
+    let ang = |p: &Vector3<f64>| (p.y - c.y).atan2(p.x - c.x);
+    let tip = *t
+        .contour_nodes
+        .iter()
+        .max_by(|&&a, &&b| x[a].x.total_cmp(&x[b].x))
+        .expect("contour has nodes");
+    let a0 = ang(&x[tip]);
+    let tau = std::f64::consts::TAU;
+    let sweep_of = |p: &Vector3<f64>| (ang(p) - a0).rem_euclid(tau);
+    let end = sweep_of(&hc);
+    let mut dorsum: Vec<(f64, usize)> = t
+        .contour_nodes
+        .iter()
+        .map(|&n| (sweep_of(&x[n]), n))
+        .filter(|&(s, _)| s <= end)
+        .collect();
+    dorsum.sort_by(|a, b| a.0.total_cmp(&b.0));
+    dorsum.into_iter().map(|(_, n)| n).collect()
+}
+
+/// `k` nodes of a polyline, evenly spaced by arc length: for each target length the node whose
+/// cumulative length is nearest, kept strictly increasing along the path (so no point repeats
+/// while the path has at least `k` nodes).
+fn by_arc_length(path: &[usize], x: &[Vector3<f64>], k: usize) -> Vec<usize> {
+    let mut s = vec![0.0];
+    for w in path.windows(2) {
+        s.push(s.last().unwrap() + (x[w[1]] - x[w[0]]).norm());
+    }
+    let total = *s.last().unwrap();
+    let mut out = Vec::with_capacity(k);
+    let mut lo = 0usize;
+    for i in 0..k {
+        let target = total * i as f64 / (k - 1).max(1) as f64;
+        // Leave room for the remaining picks when the path is long enough.
+        let hi = if path.len() >= k {
+            path.len() - (k - i)
+        } else {
+            path.len() - 1
+        };
+        let lo_i = lo.min(hi);
+        let j = (lo_i..=hi)
+            .min_by(|&a, &b| (s[a] - target).abs().total_cmp(&(s[b] - target).abs()))
+            .unwrap_or(hi);
+        out.push(path[j]);
+        lo = if path.len() >= k { j + 1 } else { j };
+    }
+    out
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Body {
+    Jaw,
+    Hyoid,
+    Fixed,
+}
+
+/// The ArtiSynth tongue in `dir` with `speaker`'s jaw, hyoid, material and walls (see the module
+/// doc for where the bones go). Fibres of units without ArtiSynth bundles (JO, JC) come from the
+/// speaker, translated like the bones; the speaker's own tongue muscles are not used.
+pub fn artisynth_model(dir: &Path, speaker: &Speaker) -> Result<Model> {
+    let t = load_artisynth_tongue(dir)?;
+    model_from_imported(&t, speaker)
+}
+
+/// [`artisynth_model`] from an already loaded tongue.
+pub fn model_from_imported(t: &ImportedTongue, speaker: &Speaker) -> Result<Model> {
+    let speaker = speaker.clone();
+    let mesh = t.mesh.clone();
+    let n_nodes = mesh.n_nodes();
+    let mut elements = Vec::with_capacity(mesh.n_elements());
+    for (e, h) in mesh.hexes.iter().enumerate() {
+        let el = Hex8Ref::new(*h, &mesh.nodes).map_err(|det| {
+            GlossaError::Invalid(format!(
+                "ArtiSynth tongue element {e} (file element {}) is inverted at rest (det J = {det:.3e})",
+                t.elem_ids.get(e).copied().unwrap_or(0)
+            ))
+        })?;
+        elements.push(el);
+    }
+    let tongue_volume: f64 = elements.iter().map(|e| e.volume).sum();
+    let bp = bone_placement(t, &speaker);
+
+    // Node kinds: jaw attachments ride the jaw, hyoid attachments the hyoid, the rest are free.
+    let mut kinds = Vec::with_capacity(n_nodes);
+    let mut n_free = 0;
+    for n in 0..n_nodes {
+        let k = if t.jaw_nodes.contains(&n) {
+            PointKind::Jaw
+        } else if t.hyoid_nodes.contains(&n) {
+            PointKind::Hyoid
+        } else {
+            n_free += 1;
+            PointKind::Free {
+                dof: 3 * (n_free - 1),
+            }
+        };
+        kinds.push(k);
+    }
+    let jaw_dof = 3 * n_free;
+    let hyoid_dof = jaw_dof + 1;
+    let layout = DofLayout {
+        n_dofs: hyoid_dof + 3,
+        jaw: Some(jaw_dof),
+        hyoid: Some(hyoid_dof),
+    };
+    let mut mass = vec![0.0; n_nodes];
+    let rho = speaker.tongue.density;
+    for e in &elements {
+        for &n in &e.nodes {
+            mass[n] += rho * e.volume / 8.0;
+        }
+    }
+    let mut rest = mesh.nodes.clone();
+    let mut body_index: Vec<(Body, Vector3<f64>, usize)> = Vec::new();
+    let mut add = |body: Body,
+                   x: Vector3<f64>,
+                   rest: &mut Vec<Vector3<f64>>,
+                   kinds: &mut Vec<PointKind>,
+                   mass: &mut Vec<f64>|
+     -> usize {
+        if let Some(&(_, _, i)) = body_index
+            .iter()
+            .find(|(b, y, _)| *b == body && (y - x).norm() < 1e-9)
+        {
+            return i;
+        }
+        let i = rest.len();
+        rest.push(x);
+        kinds.push(match body {
+            Body::Jaw => PointKind::Jaw,
+            Body::Hyoid => PointKind::Hyoid,
+            Body::Fixed => PointKind::Fixed,
+        });
+        mass.push(0.0);
+        body_index.push((body, x, i));
+        i
+    };
+    let v = |p: [f64; 2], z: f64| Vector3::new(p[0], p[1], z) * CM;
+    let jw = &speaker.jaw;
+    let jaw_mass = BONE_DENSITY * jw.volume * 1e-6;
+    let jaw_com = add(
+        Body::Jaw,
+        v(bp.jaw(jw.centre_of_mass), 0.0),
+        &mut rest,
+        &mut kinds,
+        &mut mass,
+    );
+    mass[jaw_com] = jaw_mass;
+    let hy = &speaker.hyoid;
+    let hyoid_mass = BONE_DENSITY * hy.volume * 1e-6;
+    let hyoid_com = add(
+        Body::Hyoid,
+        v(bp.hyoid(hy.position), 0.0),
+        &mut rest,
+        &mut kinds,
+        &mut mass,
+    );
+    mass[hyoid_com] = hyoid_mass;
+    let incisor = add(
+        Body::Jaw,
+        v(bp.jaw(jw.incisor), 0.0),
+        &mut rest,
+        &mut kinds,
+        &mut mass,
+    );
+
+    // Fibres: each ArtiSynth chain with a unit, along its nodes. A chain whose end lies outside
+    // the mesh (STY: the styloid process) is pinned there to the skull at the speaker's SG
+    // origin, so styloglossus pulls up and back instead of only shortening inside the tongue.
+    let styloid = speaker
+        .muscles
+        .iter()
+        .filter(|m| m.unit == "SG")
+        .flat_map(|m| &m.fibres)
+        .flat_map(|f| &f.path)
+        .find_map(|p| match p {
+            PathPoint::Fixed(xy) => Some(v(bp.jaw(*xy), 0.0)),
+            _ => None,
+        });
+    let mut units: Vec<Vec<Fibre>> = vec![Vec::new(); N_UNITS];
+    for f in &t.fibres {
+        let Some(u) = f.unit.and_then(unit_index) else {
+            continue;
+        };
+        let mut pts: Vec<FibrePoint> = f.nodes.iter().map(|&n| FibrePoint::at(n)).collect();
+        if let (false, Some(s)) = (f.external_ids.is_empty(), styloid) {
+            let first = mesh.nodes[f.nodes[0]];
+            let last = mesh.nodes[*f.nodes.last().unwrap()];
+            // Same side as the chain, at the styloid's sagittal position.
+            let z = 0.5 * (first.z + last.z);
+            let anchor = Vector3::new(s.x, s.y, z);
+            let p = add(Body::Fixed, anchor, &mut rest, &mut kinds, &mut mass);
+            if (first - anchor).norm() < (last - anchor).norm() {
+                pts.insert(0, FibrePoint::at(p));
+            } else {
+                pts.push(FibrePoint::at(p));
+            }
+        }
+        units[u].push(Fibre {
+            points: pts,
+            fmax: f.fmax_n,
+        });
+    }
+    // Jaw openers/closers: the speaker's, translated with the bones.
+    for ms in speaker
+        .muscles
+        .iter()
+        .filter(|m| m.unit == "JO" || m.unit == "JC")
+    {
+        let u = unit_index(&ms.unit).expect("validated");
+        if !units[u].is_empty() {
+            continue;
+        }
+        let mut groups: Vec<(Vec<Vec<FibrePoint>>, Option<f64>)> = Vec::new();
+        for fs in &ms.fibres {
+            let ncopies = fs.bone_z.len().max(1);
+            let mut copies = Vec::new();
+            for c in 0..ncopies {
+                let z = fs.bone_z.get(c).copied().unwrap_or(0.0);
+                let mut pts = Vec::new();
+                for p in &fs.path {
+                    let (body, x) = match *p {
+                        PathPoint::Jaw(xy) => (Body::Jaw, v(bp.jaw(xy), z)),
+                        PathPoint::Hyoid(xy) => (Body::Hyoid, v(bp.hyoid(xy), z)),
+                        PathPoint::Fixed(xy) => (Body::Fixed, v(bp.jaw(xy), z)),
+                        PathPoint::T(_) => {
+                            return Err(GlossaError::Invalid(format!(
+                                "muscle {}: tongue points in a jaw muscle cannot be placed on the ArtiSynth mesh",
+                                ms.unit
+                            )))
+                        }
+                    };
+                    pts.push(FibrePoint::at(add(
+                        body, x, &mut rest, &mut kinds, &mut mass,
+                    )));
+                }
+                copies.push(pts);
+            }
+            groups.push((copies, fs.fmax));
+        }
+        let n_rest: usize = groups
+            .iter()
+            .filter(|g| g.1.is_none())
+            .map(|g| g.0.len())
+            .sum();
+        for (copies, fmax) in groups {
+            let nc = copies.len().max(1) as f64;
+            let per = match fmax {
+                Some(f) => f / nc,
+                None => {
+                    ms.fmax.ok_or_else(|| {
+                        GlossaError::Invalid(format!(
+                            "muscle {}: no fmax for the unit or its fibres",
+                            ms.unit
+                        ))
+                    })? / n_rest.max(1) as f64
+                }
+            };
+            for pts in copies {
+                units[u].push(Fibre {
+                    points: pts,
+                    fmax: per,
+                });
+            }
+        }
+    }
+
+    // Posture points: 11 dorsum nodes evenly by arc length, tip → root, then the incisor.
+    let dorsum = dorsum_nodes(t);
+    if dorsum.len() < 2 {
+        return Err(GlossaError::Invalid(format!(
+            "ArtiSynth tongue: only {} contour node(s) on the dorsum, cannot place posture points",
+            dorsum.len()
+        )));
+    }
+    let picks = by_arc_length(&dorsum, &mesh.nodes, N_TONGUE_POSTURE);
+    let mut posture_points = [0usize; 12];
+    posture_points[..N_TONGUE_POSTURE].copy_from_slice(&picks);
+    posture_points[11] = incisor;
+
+    let hinge = Hinge {
+        centre: v(bp.jaw(jw.hinge), 0.0),
+    };
+    let points = Points {
+        rest,
+        kind: kinds,
+        mass,
+        hinge,
+        layout,
+    };
+    let g = Vector3::new(0.0, -9.81, 0.0);
+    let hinge_preload = hinge.tangent(&points.rest[jaw_com]).dot(&(g * jaw_mass));
+    let jaw_extra_inertia = jaw_mass * (jw.radius_of_gyration * CM).powi(2);
+    let shift = |o: &[[f64; 2]]| o.iter().map(|&p| bp.jaw(p)).collect::<Vec<_>>();
+    let w = &speaker.wall;
+    let mut wall = sweep(&shift(&w.roof), w.oral_half_width, 4, false);
+    merge(
+        &mut wall,
+        sweep(&shift(&w.pharynx), w.pharynx_half_width, 4, false),
+    );
+    merge(
+        &mut wall,
+        sweep(&shift(&w.larynx), w.pharynx_half_width, 4, false),
+    );
+    let jaw_surface = sweep(&shift(&jw.outline), jw.half_width, 4, true);
+    Ok(Model {
+        speaker,
+        level: 0,
+        mesh,
+        lattice: None,
+        elements: Arc::new(elements),
+        points,
+        n_nodes,
+        units,
+        posture_points,
+        jaw_com,
+        hyoid_com,
+        jaw_mass,
+        hyoid_mass,
+        jaw_extra_inertia,
+        hinge_preload,
+        wall,
+        jaw_surface,
+        tongue_volume,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    #[test]
+    fn arc_length_picks_are_distinct_and_span_the_path() {
+        let x: Vec<Vector3<f64>> = (0..15)
+            .map(|i| Vector3::new(i as f64 * i as f64, 0.0, 0.0))
+            .collect();
+        let path: Vec<usize> = (0..15).collect();
+        let p = by_arc_length(&path, &x, 11);
+        assert_eq!(p[0], 0);
+        assert_eq!(p[10], 14);
+        assert!(p.windows(2).all(|w| w[0] < w[1]));
+    }
+}
