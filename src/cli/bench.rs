@@ -141,16 +141,26 @@ pub fn bench_artisynth(dir: &std::path::Path) -> Result<Value> {
     sim.equilibrate(&[0.0; N_UNITS], 0.0)?;
     let mut a = [0.0; N_UNITS];
     a[2] = 0.3;
+    // A failing step is part of what this benchmark measures on this mesh: it is reported in
+    // the JSON (`dynamic_error`, null realtime factor) instead of discarding the static timings.
     let mut st = sim.start_dynamic(&a, 0.0)?;
     let mut steps = Vec::new();
+    let mut dyn_err = None;
     for _ in 0..40 {
         let t0 = Instant::now();
-        sim.step(&mut st, &a, 0.005)?;
+        if let Err(e) = sim.step(&mut st, &a, 0.005) {
+            dyn_err = Some(e.to_string());
+            break;
+        }
         steps.push(t0.elapsed().as_secs_f64() * 1e3);
     }
     let mut sorted = steps.clone();
     sorted.sort_by(f64::total_cmp);
     let total: f64 = steps.iter().sum();
+    let (med, max) = match sorted.len() {
+        0 => (None, None),
+        n => (Some(sorted[n / 2]), Some(sorted[n - 1])),
+    };
     Ok(json!({
         "mesh": "artisynth",
         "elements": n_el,
@@ -158,7 +168,8 @@ pub fn bench_artisynth(dir: &std::path::Path) -> Result<Value> {
         "units_timed": with_fibres.iter().map(|&u| crate::muscle::units::UNIT_NAMES[u]).collect::<Vec<_>>(),
         "static_equilibrium_ms": stats(times),
         "newton_iterations": stats(iters),
-        "dynamic_step_ms": {"median": sorted[sorted.len() / 2], "max": sorted[sorted.len() - 1]},
-        "realtime_factor_dt5ms": 200.0 / total,
+        "dynamic_step_ms": {"median": med, "max": max, "steps_done": steps.len()},
+        "realtime_factor_dt5ms": dyn_err.is_none().then(|| 200.0 / total),
+        "dynamic_error": dyn_err,
     }))
 }
