@@ -39,7 +39,8 @@ fn min_det(sim: &Simulator) -> (usize, f64) {
         let xe: [Vector3<f64>; 8] = std::array::from_fn(|a| x[el.nodes[a]]);
         for g in 0..8 {
             let d = el.deformation_gradient(&xe, g).determinant();
-            if !(d >= worst.1) {
+            // NaN counts as worst: a NaN det must surface as a failure, not be skipped.
+            if d.is_nan() || d < worst.1 {
                 worst = (e, d);
             }
         }
@@ -116,7 +117,7 @@ fn artisynth_rest_under_gravity() {
                 / 11.0
         }
     );
-    assert!(d > 0.0);
+    assert!(d > 0.0, "min det F {d} at element {e}");
 }
 
 #[test]
@@ -149,7 +150,10 @@ fn artisynth_hard_case_strong_ggp() {
                 st.iterations, st.wall_ms, st.line_search_cuts, st.shifts, mean_tongue_x_cm(&sim)
             );
             assert!(sim.q.iter().all(|v| v.is_finite()), "no NaN");
-            assert!(d > 0.0, "no inverted element (min det {d} at {e})");
+            assert!(
+                d > 0.0 && !d.is_nan(),
+                "no inverted element (min det {d} at {e})"
+            );
         }
         Err(err) => {
             let msg = err.to_string();
