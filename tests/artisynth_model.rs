@@ -166,11 +166,8 @@ fn artisynth_hard_case_strong_ggp() {
     }
 }
 
-/// Ignored: on this mesh the dynamic solver fails in the first 5 ms step (Newton does not
-/// converge even after 4 halvings; see notes/artisynth.md), so there is no dynamic end state to
-/// compare. Run with `--ignored` to reproduce; the tolerance is not loosened.
+/// Static equilibrium and 200 ms of dynamic settling agree on the imported mesh too.
 #[test]
-#[ignore = "dynamic step fails on the ArtiSynth mesh (Newton does not converge), see notes/artisynth.md"]
 fn artisynth_static_matches_dynamic() {
     let Some(m) = model() else { return };
     let mut sim = Simulator::new(m, &EffectOptions::default());

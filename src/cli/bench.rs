@@ -16,6 +16,9 @@ pub struct BenchArgs {
     /// Mesh levels to measure.
     #[arg(long, value_delimiter = ',', default_value = "1,2")]
     pub levels: Vec<u32>,
+    /// Also benchmark the imported ArtiSynth tongue found in this folder.
+    #[arg(long)]
+    pub artisynth: Option<std::path::PathBuf>,
     #[arg(long)]
     pub json: bool,
 }
@@ -95,7 +98,12 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         levels.push(bench_level(l)?);
     }
     let first = levels.first().cloned().unwrap_or(json!({}));
+    let artisynth = match &args.artisynth {
+        Some(dir) => bench_artisynth(dir)?,
+        None => Value::Null,
+    };
     let out = json!({
+        "artisynth": artisynth,
         "static_equilibrium_ms": first["static_equilibrium_ms"],
         "dynamic_step_ms": first["dynamic_step_ms"],
         "realtime_factor_dt5ms": first["realtime_factor_dt5ms"],
