@@ -15,3 +15,4 @@ pub mod sim;
 pub mod solve;
 pub mod speaker;
 pub mod system;
+pub mod tui;

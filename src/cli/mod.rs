@@ -7,6 +7,7 @@ pub mod bench;
 pub mod mesh;
 pub mod muscles;
 pub mod simulate;
+pub mod tui;
 
 #[derive(Debug, Parser)]
 #[command(
@@ -31,6 +32,8 @@ pub enum Command {
     Acoustics(acoustics::AcousticsArgs),
     /// Import a hexahedral mesh (.node/.elem) and report degenerate and near-inverted elements.
     Mesh(mesh::MeshArgs),
+    /// Interactive terminal dashboard (or a scripted session with --script).
+    Tui(tui::TuiArgs),
 }
 
 pub fn main() -> ExitCode {
@@ -41,6 +44,7 @@ pub fn main() -> ExitCode {
         Command::Bench(a) => bench::run(a),
         Command::Acoustics(a) => acoustics::run(a),
         Command::Mesh(a) => mesh::run(a),
+        Command::Tui(a) => tui::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

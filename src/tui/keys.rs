@@ -1,0 +1,48 @@
+//! Key bindings: one table, used both to map key events and to print the help overlay.
+use super::app::Action;
+use crossterm::event::{KeyCode, KeyEvent, KeyEventKind, KeyModifiers};
+
+pub const HELP: [(&str, &str); 13] = [
+    (
+        "space",
+        "one step (dynamic: dt = 5 ms; static: one equilibrium)",
+    ),
+    ("r", "run / pause continuous stepping"),
+    ("← →", "select a muscle unit"),
+    ("+ −", "change its activation by 0.05 (clamped to [0, 1])"),
+    ("0", "all activations to zero"),
+    ("d", "toggle static / dynamic mode"),
+    ("t", "cycle the target gesture (demo gestures, not vowels)"),
+    ("m", "muscle set: all / extrinsic (others forced to 0)"),
+    ("p", "apply / remove a 5 N downward force on the jaw"),
+    ("?", "this help"),
+    ("q", "quit"),
+    ("Ctrl-C", "quit"),
+    ("Esc", "close help"),
+];
+
+pub fn action(k: &KeyEvent) -> Option<Action> {
+    if k.kind == KeyEventKind::Release {
+        return None;
+    }
+    if k.modifiers.contains(KeyModifiers::CONTROL) {
+        return matches!(k.code, KeyCode::Char('c')).then_some(Action::Quit);
+    }
+    Some(match k.code {
+        KeyCode::Char(' ') => Action::Step,
+        KeyCode::Char('r') => Action::ToggleRun,
+        KeyCode::Left => Action::Prev,
+        KeyCode::Right => Action::Next,
+        KeyCode::Char('+') | KeyCode::Char('=') | KeyCode::Up => Action::Inc,
+        KeyCode::Char('-') | KeyCode::Char('_') | KeyCode::Down => Action::Dec,
+        KeyCode::Char('0') => Action::Zero,
+        KeyCode::Char('d') => Action::ToggleMode,
+        KeyCode::Char('t') => Action::CycleTarget,
+        KeyCode::Char('m') => Action::ToggleMuscles,
+        KeyCode::Char('p') => Action::TogglePerturb,
+        KeyCode::Char('?') | KeyCode::Char('h') => Action::ToggleHelp,
+        KeyCode::Esc => Action::ToggleHelp,
+        KeyCode::Char('q') => Action::Quit,
+        _ => return None,
+    })
+}

@@ -1,0 +1,114 @@
+//! Scripted mode: the same session without a terminal. One action per line, each resulting
+//! state printed as a JSON line, so sessions can be tested and replayed.
+use super::app::{Action, App, Mode, MuscleSet};
+use super::gestures::GESTURES;
+use super::worker::{Reply, Worker};
+use crate::error::{GlossaError, Result};
+use crate::muscle::units::{unit_index, UNIT_NAMES};
+use std::io::Write;
+
+/// One parsed line: the actions it stands for (`step 10` is ten steps).
+pub fn parse_line(line: &str) -> std::result::Result<Vec<Action>, String> {
+    let line = line.split('#').next().unwrap_or("").trim();
+    let words: Vec<&str> = line.split_whitespace().collect();
+    let unit = |w: &str| {
+        unit_index(w).ok_or_else(|| {
+            format!(
+                "unknown muscle unit '{w}' (units: {})",
+                UNIT_NAMES.join(" ")
+            )
+        })
+    };
+    let one = |a| Ok(vec![a]);
+    match words.as_slice() {
+        [] => Ok(vec![]),
+        ["select", u] => one(Action::Select(unit(u)?)),
+        ["next"] => one(Action::Next),
+        ["prev"] => one(Action::Prev),
+        ["set", u, v] => {
+            let i = unit(u)?;
+            let v: f64 = v.parse().map_err(|_| format!("'{v}' is not a number"))?;
+            if !v.is_finite() || !(0.0..=1.0).contains(&v) {
+                return Err(format!("activation {v} is outside [0, 1]"));
+            }
+            one(Action::Set(i, v))
+        }
+        ["inc"] => one(Action::Inc),
+        ["dec"] => one(Action::Dec),
+        ["zero"] => one(Action::Zero),
+        ["step"] => one(Action::Step),
+        ["step", n] => {
+            let n: usize = n
+                .parse()
+                .ok()
+                .filter(|n| (1..=10_000).contains(n))
+                .ok_or_else(|| format!("step count '{n}': expected an integer in 1..=10000"))?;
+            Ok(vec![Action::Step; n])
+        }
+        ["mode", "static"] => one(Action::SetMode(Mode::Static)),
+        ["mode", "dynamic"] => one(Action::SetMode(Mode::Dynamic)),
+        ["target", "off"] => one(Action::SetTarget(None)),
+        ["target", t] => {
+            let n = GESTURES.len();
+            let i = t
+                .parse::<usize>()
+                .ok()
+                .filter(|i| (1..=n).contains(i))
+                .map(|i| i - 1)
+                .or_else(|| GESTURES.iter().position(|g| g.name == *t))
+                .ok_or_else(|| format!("target '{t}': expected 1..={n} or off"))?;
+            one(Action::SetTarget(Some(i)))
+        }
+        ["muscles", "all"] => one(Action::SetMuscles(MuscleSet::All)),
+        ["muscles", "extrinsic"] => one(Action::SetMuscles(MuscleSet::Extrinsic)),
+        ["perturb", "on"] => one(Action::SetPerturb(true)),
+        ["perturb", "off"] => one(Action::SetPerturb(false)),
+        ["quit"] => one(Action::Quit),
+        _ => Err(format!(
+            "cannot read '{line}' (actions: select U, next, prev, set U V, inc, dec, zero, \
+                 step [N], mode static|dynamic, target 1..5|off, muscles all|extrinsic, \
+                 perturb on|off, quit)"
+        )),
+    }
+}
+
+/// Wait for the worker to answer everything sent so far.
+fn settle(app: &mut App, w: &Worker) -> Result<()> {
+    while !app.ready() || app.in_flight > 0 {
+        let r =
+            w.rx.recv()
+                .map_err(|_| GlossaError::Solver("simulation thread stopped".into()))?;
+        if let Reply::Error(e) = &r {
+            return Err(GlossaError::Solver(e.clone()));
+        }
+        app.on_reply(r);
+    }
+    Ok(())
+}
+
+/// Run a script file; the whole file is checked before anything is solved.
+pub fn run(path: &str, level: u32) -> Result<()> {
+    let text = std::fs::read_to_string(path).map_err(|e| GlossaError::io(path, e))?;
+    let mut lines = Vec::new();
+    for (n, l) in text.lines().enumerate() {
+        let acts = parse_line(l).map_err(|m| GlossaError::input(path, n + 1, m))?;
+        lines.push(acts);
+    }
+    let w = Worker::spawn(level);
+    let mut app = App::new();
+    settle(&mut app, &w)?;
+    let mut out = std::io::stdout().lock();
+    for acts in lines {
+        for a in acts {
+            for c in app.apply(a) {
+                w.send(c);
+            }
+            settle(&mut app, &w)?;
+            writeln!(out, "{}", app.state_json()).map_err(|e| GlossaError::io("stdout", e))?;
+            if app.quit {
+                return Ok(());
+            }
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,55 @@
+//! Drawing: layout, the five panels, the help overlay and the too-small message. Views only
+//! read the `App`; they never touch the engine.
+pub mod bars;
+pub mod distance;
+pub mod help;
+pub mod midsagittal;
+pub mod stats;
+pub mod status;
+
+use super::app::App;
+use ratatui::layout::{Constraint, Layout, Rect};
+use ratatui::widgets::{Paragraph, Wrap};
+use ratatui::Frame;
+
+/// Smallest terminal the layout fits in.
+pub const MIN_W: u16 = 80;
+pub const MIN_H: u16 = 24;
+
+pub fn draw(f: &mut Frame, app: &App) {
+    let area = f.area();
+    if area.width < MIN_W || area.height < MIN_H {
+        let msg = format!(
+            "Terminal too small: {}x{}, glossa tui needs at least {MIN_W}x{MIN_H}. \
+             Enlarge the window (q quits).",
+            area.width, area.height
+        );
+        f.render_widget(Paragraph::new(msg).wrap(Wrap { trim: true }), area);
+        return;
+    }
+    let [main, bars_area, status_area] = Layout::vertical([
+        Constraint::Min(10),
+        Constraint::Length(8),
+        Constraint::Length(1),
+    ])
+    .areas(area);
+    let [left, right] =
+        Layout::horizontal([Constraint::Percentage(55), Constraint::Percentage(45)]).areas(main);
+    let [stats_area, dist_area] =
+        Layout::vertical([Constraint::Length(12), Constraint::Min(5)]).areas(right);
+    midsagittal::render(f, left, app);
+    stats::render(f, stats_area, app);
+    distance::render(f, dist_area, app);
+    bars::render(f, bars_area, app);
+    status::render(f, status_area, app);
+    if app.show_help {
+        help::render(f, centered(area, 64, 18), app);
+    }
+}
+
+/// A w×h rectangle centred in `r` (clipped to it).
+pub fn centered(r: Rect, w: u16, h: u16) -> Rect {
+    let w = w.min(r.width);
+    let h = h.min(r.height);
+    Rect::new(r.x + (r.width - w) / 2, r.y + (r.height - h) / 2, w, h)
+}
