@@ -28,7 +28,7 @@ pub fn render(f: &mut Frame, area: Rect, app: &App) {
         ));
     }
     spans.push(Span::raw(
-        " space step  r run  ←→ unit  +− act  0 zero  d mode  t target  m set  p push  ? help  q quit",
+        " space step  r run  ←→ unit  +− act  d mode  t target  ? help  q quit",
     ));
     f.render_widget(Paragraph::new(Line::from(spans)), area);
 }

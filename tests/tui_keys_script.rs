@@ -1,0 +1,112 @@
+//! Key handling and the scripted mode (through the real binary).
+use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
+use glossa::tui::keys;
+use glossa::tui::App;
+use std::process::Command;
+
+fn press(app: &mut App, code: KeyCode) {
+    let a = keys::action(&KeyEvent::new(code, KeyModifiers::NONE)).expect("bound key");
+    app.apply(a);
+}
+
+#[test]
+fn tui_keys_select_and_change_activation() {
+    let mut app = App::new();
+    assert_eq!(app.selected, 0);
+    press(&mut app, KeyCode::Left);
+    assert_eq!(app.selected, 17, "← wraps to JC");
+    press(&mut app, KeyCode::Right);
+    press(&mut app, KeyCode::Right);
+    press(&mut app, KeyCode::Right);
+    assert_eq!(app.selected, 2, "GGp");
+    press(&mut app, KeyCode::Char('+'));
+    press(&mut app, KeyCode::Char('+'));
+    assert!((app.activations[2] - 0.10).abs() < 1e-12);
+    press(&mut app, KeyCode::Char('-'));
+    assert!((app.activations[2] - 0.05).abs() < 1e-12);
+    for _ in 0..5 {
+        press(&mut app, KeyCode::Char('-'));
+    }
+    assert_eq!(app.activations[2], 0.0, "clamped at 0");
+    for _ in 0..30 {
+        press(&mut app, KeyCode::Char('+'));
+    }
+    assert_eq!(app.activations[2], 1.0, "clamped at 1");
+    press(&mut app, KeyCode::Char('m'));
+    app.selected = 5; // SLa is intrinsic: forced to 0 in the extrinsic set
+    press(&mut app, KeyCode::Char('+'));
+    assert_eq!(app.effective()[5], 0.0);
+    assert_eq!(app.effective()[2], 1.0);
+    press(&mut app, KeyCode::Char('0'));
+    assert!(app.activations.iter().all(|&a| a == 0.0));
+    let c = KeyEvent::new(KeyCode::Char('c'), KeyModifiers::CONTROL);
+    app.apply(keys::action(&c).unwrap());
+    assert!(app.quit);
+}
+
+fn write(name: &str, text: &str) -> std::path::PathBuf {
+    let p = std::env::temp_dir().join(format!("glossa-{}-{name}", std::process::id()));
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+#[test]
+fn tui_script_reaches_gesture_target() {
+    // Target 1 is GGp=0.3,MH=0.2; raise both in thirds, one static equilibrium each.
+    let p = write(
+        "reach.txt",
+        "# reach the front-raise gesture\ntarget 1\nmode static\n\
+         set GGp 0.1\nset MH 0.0666667\nstep\n\
+         set GGp 0.2\nset MH 0.1333333\nstep\n\
+         set GGp 0.3\nset MH 0.2\nstep\nquit\n",
+    );
+    let out = Command::new(env!("CARGO_BIN_EXE_glossa"))
+        .args(["tui", "--script", p.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let states: Vec<serde_json::Value> = String::from_utf8(out.stdout)
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(states.len(), 12, "one state per action");
+    let s0 = &states[0];
+    assert_eq!(s0["activations"].as_object().unwrap().len(), 18);
+    assert_eq!(s0["posture_cm"].as_array().unwrap().len(), 12);
+    let d0 = states[0]["distance_cm"].as_f64().unwrap();
+    let steps: Vec<f64> = states
+        .windows(2)
+        .filter(|w| w[1]["step"] != w[0]["step"])
+        .map(|w| w[1]["distance_cm"].as_f64().unwrap())
+        .collect();
+    assert_eq!(steps.len(), 3, "{steps:?}");
+    assert!(d0 > 0.2, "start is far from the gesture: {d0}");
+    assert!(
+        steps[0] < d0 && steps[1] < steps[0] && steps[2] < steps[1],
+        "{steps:?}"
+    );
+    assert!(steps[2] < 1e-3, "reached the target: {steps:?}");
+    assert_eq!(states.last().unwrap()["mode"], "static");
+}
+
+#[test]
+fn tui_bad_script_names_file_and_line() {
+    let p = write("bad.txt", "target 1\n# fine\nset XX 0.3\n");
+    let out = Command::new(env!("CARGO_BIN_EXE_glossa"))
+        .args(["tui", "--script", p.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains(&format!("{}:3:", p.display())), "{err}");
+    assert!(err.contains("unknown muscle unit 'XX'"), "{err}");
+    assert!(
+        out.stdout.is_empty(),
+        "nothing solved before the script is checked"
+    );
+}
