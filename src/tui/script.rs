@@ -79,7 +79,8 @@ fn settle(app: &mut App, w: &Worker) -> Result<()> {
             w.rx.recv()
                 .map_err(|_| GlossaError::Solver("simulation thread stopped".into()))?;
         if let Reply::Error(e) = &r {
-            return Err(GlossaError::Solver(e.clone()));
+            // Already a formatted engine error ("solver: …"); pass it on unchanged.
+            return Err(GlossaError::Invalid(e.clone()));
         }
         app.on_reply(r);
     }
