@@ -18,3 +18,4 @@ pub mod sim;
 pub mod solve;
 pub mod speaker;
 pub mod system;
+pub mod tui;
