@@ -74,7 +74,6 @@ impl SymSolver {
             Default::default(),
         );
         self.factored = true;
-        if let Err(e) = &res {
             if std::env::var("GLOSSA_DEBUG").is_ok() {
                 eprintln!("ldlt: {e:?}");
             }
