@@ -74,11 +74,12 @@ impl SymSolver {
             Default::default(),
         );
         self.factored = true;
-            if std::env::var("GLOSSA_DEBUG").is_ok() {
-                eprintln!("ldlt: {e:?}");
-            }
-        }
         res.is_ok()
+    }
+
+    /// Stored values of the factor (a measure of fill-in).
+    pub fn factor_len(&self) -> usize {
+        self.symbolic.len_val()
     }
 
     /// Solve in place with the last factorisation.
