@@ -31,6 +31,10 @@ pub trait Effect: Send {
     fn declare(&mut self, pattern: &mut PatternBuilder);
     /// Add forces and energy, and stiffness blocks when `asm.want_stiffness`.
     fn evaluate(&mut self, ctx: &EvalCtx, asm: &mut Assembly) -> Result<(), EvalError>;
+    /// Cheap admissibility check of a configuration (no forces): e.g. no inverted element.
+    fn check(&self, _ctx: &EvalCtx) -> Result<(), EvalError> {
+        Ok(())
+    }
     /// Part of the FEM stiffness K_F that Rayleigh damping β K_F uses (thesis Eq. 2.10).
     fn is_fem(&self) -> bool {
         false

@@ -41,13 +41,16 @@ impl IsochoricI1 {
 impl Material for IsochoricI1 {
     fn energy(&self, f: &Matrix3<f64>) -> f64 {
         let j = f.determinant();
-        let i1b = j.powf(-2.0 / 3.0) * (f.transpose() * f).trace();
+        let c = j.cbrt();
+        let i1b = f.norm_squared() / (c * c);
         self.w(i1b).0
     }
 
     fn stress(&self, f: &Matrix3<f64>, tangent: Option<&mut Tangent>) -> Matrix3<f64> {
         let j = f.determinant();
-        let a = j.powf(-2.0 / 3.0);
+        // J^{-2/3} by cube root: several times cheaper than powf in the element loop.
+        let c = j.cbrt();
+        let a = 1.0 / (c * c);
         let i1 = f.norm_squared();
         let i1b = a * i1;
         let h = f

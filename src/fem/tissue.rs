@@ -140,6 +140,18 @@ impl Effect for TissueEffect {
     fn is_fem(&self) -> bool {
         true
     }
+    fn check(&self, ctx: &EvalCtx) -> Result<(), EvalError> {
+        for (ei, e) in self.elements.iter().enumerate() {
+            let x: [Vector3<f64>; 8] = std::array::from_fn(|a| ctx.x[e.nodes[a]]);
+            for q in 0..8 {
+                let det = e.deformation_gradient(&x, q).determinant();
+                if det <= 0.0 || !det.is_finite() {
+                    return Err(EvalError::Inverted { element: ei, det });
+                }
+            }
+        }
+        Ok(())
+    }
     fn evaluate(&mut self, ctx: &EvalCtx, asm: &mut Assembly) -> Result<(), EvalError> {
         let want_k = asm.want_stiffness;
         let mat = &self.material;

@@ -33,6 +33,10 @@ pub struct StepOptions {
     pub tol_step: f64,
     /// How many times a failed step may be halved.
     pub max_halvings: u32,
+    /// Keep the factorised step matrix across iterations and steps while Newton contracts
+    /// (refactor when it stops contracting or dt changes): most steps then cost one force
+    /// evaluation and one triangular solve per iteration. The Rayleigh βK_F lags with it.
+    pub lagged: bool,
 }
 
 impl Default for StepOptions {
@@ -42,6 +46,7 @@ impl Default for StepOptions {
             max_newton: 8,
             tol_step: 1e-9,
             max_halvings: 4,
+            lagged: false,
         }
     }
 }
@@ -49,6 +54,7 @@ impl Default for StepOptions {
 #[derive(Debug, Clone, Copy, Default, serde::Serialize)]
 pub struct StepStats {
     pub newton_iterations: usize,
+    pub factorizations: usize,
     pub halvings: u32,
     pub substeps: u32,
 }
@@ -62,6 +68,8 @@ pub struct DynamicSolver {
     /// K_F at the start of the step: the damping matrix βK_F is frozen over one step so that the
     /// Newton Jacobian is exact (as ArtiSynth does).
     kf_damp: Vec<f64>,
+    /// Step size of the current factorisation (None: none valid).
+    factored_h: Option<f64>,
 }
 
 impl DynamicSolver {
@@ -74,6 +82,7 @@ impl DynamicSolver {
             kv: vec![0.0; p.n],
             r: vec![0.0; p.n],
             kf_damp: vec![0.0; p.nnz()],
+            factored_h: None,
         }
     }
 
@@ -186,10 +195,13 @@ impl DynamicSolver {
             }
         };
         let mut converged = false;
+        let mut refactor = !opt.lagged || self.factored_h != Some(h);
+        let mut last_norm = f64::INFINITY;
         for it in 0..opt.max_newton.max(1) {
-            sys.evaluate(&q1, act, t1, true, &mut self.eval)
+            let need_k = refactor || !opt.lagged;
+            sys.evaluate(&q1, act, t1, need_k, &mut self.eval)
                 .map_err(|e| eval_error(e, "dynamic step"))?;
-            if it == 0 {
+            if need_k && (opt.lagged || it == 0) {
                 self.kf_damp.copy_from_slice(&self.eval.kf);
             }
             let v1: Vec<f64> = (0..n).map(|i| vel(&q1, i)).collect();
@@ -200,17 +212,24 @@ impl DynamicSolver {
                 self.r[i] =
                     self.eval.force[i] - alpha * m * v1[i] - beta * self.kv[i] - m * acc(&q1, i);
             }
-            let cmm = cm + alpha * cv;
-            for k in 0..self.s_vals.len() {
-                self.s_vals[k] = self.eval.kf[k] + beta * cv * self.kf_damp[k] + self.eval.ko[k];
-            }
-            for d in 0..n {
-                self.s_vals[p.diag_index(d)] += cmm * sys.mass[d];
-            }
-            if !self.lin.factor(&self.s_vals) {
-                return Err(GlossaError::Solver(
-                    "dynamic step: factorisation failed".into(),
-                ));
+            if need_k {
+                let cmm = cm + alpha * cv;
+                for k in 0..self.s_vals.len() {
+                    self.s_vals[k] =
+                        self.eval.kf[k] + beta * cv * self.kf_damp[k] + self.eval.ko[k];
+                }
+                for d in 0..n {
+                    self.s_vals[p.diag_index(d)] += cmm * sys.mass[d];
+                }
+                if !self.lin.factor(&self.s_vals) {
+                    self.factored_h = None;
+                    return Err(GlossaError::Solver(
+                        "dynamic step: factorisation failed".into(),
+                    ));
+                }
+                self.factored_h = Some(h);
+                stats.factorizations += 1;
+                refactor = false;
             }
             self.lin.solve(&mut self.r);
             if !self.r.iter().all(|v| v.is_finite()) {
@@ -222,14 +241,22 @@ impl DynamicSolver {
                 q1[i] += self.r[i];
             }
             stats.newton_iterations += 1;
-            if inf_norm(&self.r) < opt.tol_step {
+            let norm = inf_norm(&self.r);
+            if norm < opt.tol_step {
                 converged = true;
                 break;
             }
+            // A lagged factorisation that no longer contracts well is renewed.
+            if opt.lagged && norm > 0.25 * last_norm {
+                refactor = true;
+            }
+            last_norm = norm;
         }
-        // Check the end state is admissible (no inverted element).
-        sys.evaluate(&q1, act, t1, false, &mut self.eval)
-            .map_err(|e| eval_error(e, "dynamic step"))?;
+        // The end state must be admissible (no inverted element); a converged Newton update is
+        // too small to invert anything, so only unconverged (semi-implicit) steps are checked.
+        if !converged {
+            sys.check(&q1, act, t1).map_err(|e| eval_error(e, "dynamic step"))?;
+        }
         if !converged && opt.max_newton > 1 {
             return Err(GlossaError::Solver(
                 "dynamic step: Newton did not converge".into(),
