@@ -6,16 +6,34 @@ use std::time::Instant;
 fn main() {
     let m = Model::default_model(1).unwrap();
     let mut s = Simulator::new(m, &EffectOptions::default());
-    let mut a = [0.0; N_UNITS]; a[2] = 0.2; a[15] = 0.1;
-    s.equilibrate(&a, 0.0).unwrap(); let stat = s.posture();
+    let mut a = [0.0; N_UNITS];
+    a[2] = 0.2;
+    a[15] = 0.1;
+    s.equilibrate(&a, 0.0).unwrap();
+    let stat = s.posture();
     for (lagged, maxn) in [(false, 8), (true, 8), (true, 1), (false, 1)] {
-        s.q = s.rest_q(); s.equilibrate(&[0.0; N_UNITS], 0.0).unwrap();
-        s.stepping.lagged = lagged; s.stepping.max_newton = maxn;
+        s.q = s.rest_q();
+        s.equilibrate(&[0.0; N_UNITS], 0.0).unwrap();
+        s.stepping.lagged = lagged;
+        s.stepping.max_newton = maxn;
         let mut st = s.start_dynamic(&a, 0.0).unwrap();
-        let t = Instant::now(); let (mut it, mut fa) = (0, 0);
+        let t = Instant::now();
+        let (mut it, mut fa) = (0, 0);
         let mut ok = true;
-        for _ in 0..40 { match s.step(&mut st, &a, 0.005) { Ok(r) => { it += r.newton_iterations; fa += r.factorizations; } Err(e) => { println!("err {e}"); ok = false; break; } } }
-        let ms = t.elapsed().as_secs_f64()*1e3;
+        for _ in 0..40 {
+            match s.step(&mut st, &a, 0.005) {
+                Ok(r) => {
+                    it += r.newton_iterations;
+                    fa += r.factorizations;
+                }
+                Err(e) => {
+                    println!("err {e}");
+                    ok = false;
+                    break;
+                }
+            }
+        }
+        let ms = t.elapsed().as_secs_f64() * 1e3;
         println!("lagged {lagged} max_newton {maxn}: {ok} {:.2} ms/step, realtime x{:.2}, iters {it}, factorizations {fa}, D to static {:.5} cm", ms/40.0, 200.0/ms, s.posture().max_distance(&stat));
     }
 }

@@ -3,7 +3,7 @@
 //! 1985). Condensation leaves a symmetric system in the displacements only, so ν → 0.4999 does
 //! not lock the way Gauss-point penalties do.
 use super::hex8::Hex8Ref;
-use super::material::Volumetric;
+use super::material::{cofactor, Volumetric};
 use super::tissue::{declare_elements, scatter_element};
 use crate::effect::{Effect, EvalCtx, EvalError};
 use crate::system::assembly::{Assembly, PatternBuilder, SlotRef};
@@ -61,17 +61,17 @@ impl Effect for MeanDilatationEffect {
                         det: j,
                     });
                 }
-                let finv_t = f
-                    .try_inverse()
-                    .unwrap_or_else(Matrix3::identity)
-                    .transpose();
+                // w J ∇_x N_a = w cof(F) G_a: the cofactor avoids the inverse.
+                let cof = cofactor(&f) * e.weights[q];
                 let w = e.weights[q] * j;
                 wj[q] = w;
                 vol += w;
                 for a in 0..8 {
-                    let gx = finv_t * e.grads[q][a];
-                    spatial[q][a] = gx;
-                    dv[a] += w * gx;
+                    let c = cof * e.grads[q][a];
+                    dv[a] += c;
+                    if want_k {
+                        spatial[q][a] = c / w;
+                    }
                 }
             }
             let v0 = e.volume;

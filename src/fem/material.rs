@@ -11,6 +11,14 @@ pub trait Material: Send + Sync {
     fn energy(&self, f: &Matrix3<f64>) -> f64;
     /// P and, if asked, A = ∂P/∂F.
     fn stress(&self, f: &Matrix3<f64>, tangent: Option<&mut Tangent>) -> Matrix3<f64>;
+    /// P (with A if asked) and ψ together: one pass over F where the law allows it.
+    fn stress_energy(
+        &self,
+        f: &Matrix3<f64>,
+        tangent: Option<&mut Tangent>,
+    ) -> (Matrix3<f64>, f64) {
+        (self.stress(f, tangent), self.energy(f))
+    }
     /// Shear modulus in the reference state (Pa), used to size the bulk modulus from ν.
     fn shear_modulus(&self) -> f64;
     fn name(&self) -> &'static str;
@@ -47,6 +55,14 @@ impl Material for IsochoricI1 {
     }
 
     fn stress(&self, f: &Matrix3<f64>, tangent: Option<&mut Tangent>) -> Matrix3<f64> {
+        self.stress_energy(f, tangent).0
+    }
+
+    fn stress_energy(
+        &self,
+        f: &Matrix3<f64>,
+        tangent: Option<&mut Tangent>,
+    ) -> (Matrix3<f64>, f64) {
         let j = f.determinant();
         // J^{-2/3} by cube root: several times cheaper than powf in the element loop.
         let c = j.cbrt();
@@ -59,7 +75,7 @@ impl Material for IsochoricI1 {
             .transpose(); // F^{-T}
                           // D = ∂Ī₁/∂F = a (2F − 2/3 I₁ F^{-T})
         let d = a * (2.0 * f - (2.0 / 3.0) * i1 * h);
-        let (_, w1, w2) = self.w(i1b);
+        let (w0, w1, w2) = self.w(i1b);
         if let Some(t) = tangent {
             // A = W'' D⊗D + W' ∂D/∂F with
             // ∂D_iJ/∂F_kL = −2/3 H_kL D_iJ + a(2δ_ik δ_JL − 4/3 F_kL H_iJ + 2/3 I₁ H_iL H_kJ)
@@ -81,7 +97,7 @@ impl Material for IsochoricI1 {
                 }
             }
         }
-        w1 * d
+        (w1 * d, w0)
     }
 
     fn shear_modulus(&self) -> f64 {
@@ -97,6 +113,22 @@ impl Material for IsochoricI1 {
             IsochoricI1::MooneyRivlin { .. } => "mooney-rivlin",
         }
     }
+}
+
+/// Cofactor matrix cof(F) = det(F) F^{-T}, without a division.
+#[inline]
+pub fn cofactor(f: &Matrix3<f64>) -> Matrix3<f64> {
+    Matrix3::new(
+        f[(1, 1)] * f[(2, 2)] - f[(1, 2)] * f[(2, 1)],
+        f[(1, 2)] * f[(2, 0)] - f[(1, 0)] * f[(2, 2)],
+        f[(1, 0)] * f[(2, 1)] - f[(1, 1)] * f[(2, 0)],
+        f[(0, 2)] * f[(2, 1)] - f[(0, 1)] * f[(2, 2)],
+        f[(0, 0)] * f[(2, 2)] - f[(0, 2)] * f[(2, 0)],
+        f[(0, 1)] * f[(2, 0)] - f[(0, 0)] * f[(2, 1)],
+        f[(0, 1)] * f[(1, 2)] - f[(0, 2)] * f[(1, 1)],
+        f[(0, 2)] * f[(1, 0)] - f[(0, 0)] * f[(1, 2)],
+        f[(0, 0)] * f[(1, 1)] - f[(0, 1)] * f[(1, 0)],
+    )
 }
 
 /// Small-strain deviatoric law ψ = μ dev(ε):dev(ε), ε = sym(F − I), for comparison: not

@@ -158,7 +158,7 @@ impl Effect for TissueEffect {
         let pen = self.penalty;
         let stress = |f: &Matrix3<f64>, t: Option<&mut Tangent>| -> (Matrix3<f64>, f64) {
             match (pen, t) {
-                (None, t) => (mat.stress(f, t), mat.energy(f)),
+                (None, t) => mat.stress_energy(f, t),
                 (Some(v), Some(t)) => {
                     let p = mat.stress(f, Some(t));
                     let mut tv = Tangent::zeros();

@@ -255,7 +255,8 @@ impl DynamicSolver {
         // The end state must be admissible (no inverted element); a converged Newton update is
         // too small to invert anything, so only unconverged (semi-implicit) steps are checked.
         if !converged {
-            sys.check(&q1, act, t1).map_err(|e| eval_error(e, "dynamic step"))?;
+            sys.check(&q1, act, t1)
+                .map_err(|e| eval_error(e, "dynamic step"))?;
         }
         if !converged && opt.max_newton > 1 {
             return Err(GlossaError::Solver(

@@ -144,7 +144,12 @@ impl System {
     /// Admissibility of q without computing forces (no inverted element).
     pub fn check(&mut self, q: &[f64], act: &[f64; N_UNITS], time: f64) -> Result<(), EvalError> {
         self.points.positions(q, &mut self.x);
-        let ctx = EvalCtx { x: &self.x, q, activations: act, time };
+        let ctx = EvalCtx {
+            x: &self.x,
+            q,
+            activations: act,
+            time,
+        };
         self.effects.iter().try_for_each(|e| e.check(&ctx))
     }
 
