@@ -31,6 +31,14 @@ pub trait Effect: Send {
     fn declare(&mut self, pattern: &mut PatternBuilder);
     /// Add forces and energy, and stiffness blocks when `asm.want_stiffness`.
     fn evaluate(&mut self, ctx: &EvalCtx, asm: &mut Assembly) -> Result<(), EvalError>;
+    /// Geometric queries made so far (contact); 0 for effects that make none.
+    fn queries(&self) -> u64 {
+        0
+    }
+    /// Plain-data read-out after an evaluation (e.g. contact force and penetration), for views.
+    fn readout(&self) -> Option<serde_json::Value> {
+        None
+    }
     /// Cheap admissibility check of a configuration (no forces): e.g. no inverted element.
     fn check(&self, _ctx: &EvalCtx) -> Result<(), EvalError> {
         Ok(())

@@ -5,7 +5,7 @@ use crate::muscle::units::{parse_activations, N_UNITS, UNIT_NAMES};
 use crate::sim::Simulator;
 use crate::solve::dynamic::Integrator;
 use crate::solve::statics::inf_norm;
-use crate::system::build::{EffectOptions, Incompressibility, MaterialKind};
+use crate::system::build::{ContactPair, EffectOptions, Incompressibility, MaterialKind};
 use clap::{Args, ValueEnum};
 use serde_json::json;
 use std::time::Instant;
@@ -46,6 +46,10 @@ pub struct SimulateArgs {
     /// Poisson ratio (overrides the speaker's 0.49).
     #[arg(long)]
     pub poisson: Option<f64>,
+    /// Contact pairs: `all`, or a comma list of tongue-palate, tongue-teeth, tongue-pharynx,
+    /// tongue-jaw (none by default).
+    #[arg(long)]
+    pub contact: Option<String>,
     /// Switch gravity off.
     #[arg(long)]
     pub no_gravity: bool,
@@ -81,7 +85,23 @@ impl SimulateArgs {
                 )));
             }
         }
+        let contact = match self.contact.as_deref() {
+            None => Vec::new(),
+            Some("all") => ContactPair::ALL.to_vec(),
+            Some(list) => list
+                .split(',')
+                .map(|p| {
+                    ContactPair::parse(p.trim()).ok_or_else(|| {
+                        GlossaError::Invalid(format!(
+                            "--contact: unknown pair '{}' (pairs: all, tongue-palate, tongue-teeth, tongue-pharynx, tongue-jaw)",
+                            p.trim()
+                        ))
+                    })
+                })
+                .collect::<Result<Vec<_>>>()?,
+        };
         Ok(EffectOptions {
+            contact,
             material: match self.material {
                 MaterialArg::NeoHookean => MaterialKind::NeoHookean,
                 MaterialArg::MooneyRivlin => MaterialKind::MooneyRivlin,

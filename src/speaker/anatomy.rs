@@ -16,6 +16,7 @@ pub struct Speaker {
     pub jaw: JawSpec,
     pub hyoid: HyoidSpec,
     pub wall: WallSpec,
+    pub contact: ContactSpec,
     #[serde(rename = "muscle")]
     pub muscles: Vec<MuscleSpec>,
     pub posture: PostureSpec,
@@ -78,6 +79,17 @@ pub struct WallSpec {
     pub lips: [f64; 2],
     pub oral_half_width: f64,
     pub pharynx_half_width: f64,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ContactSpec {
+    pub stiffness: f64,
+    pub band: f64,
+    pub palate_vault: f64,
+    pub upper_teeth: Vec<[f64; 2]>,
+    pub lower_teeth: Vec<[f64; 2]>,
+    pub jaw_lingual: Vec<[f64; 2]>,
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -244,6 +256,19 @@ impl Speaker {
                 if !(v > 0.0) {
                     return Err(format!("muscle {}: fmax must be positive", ms.unit));
                 }
+            }
+        }
+        let c = &self.contact;
+        if !(c.stiffness > 0.0 && c.band > 0.0 && c.palate_vault >= 0.0) {
+            return Err("contact: stiffness and band must be positive, palate_vault ≥ 0".into());
+        }
+        for (name, line) in [
+            ("upper_teeth", &c.upper_teeth),
+            ("lower_teeth", &c.lower_teeth),
+            ("jaw_lingual", &c.jaw_lingual),
+        ] {
+            if line.len() < 2 || line.iter().flatten().any(|v| !v.is_finite()) {
+                return Err(format!("contact.{name} needs at least 2 finite points"));
             }
         }
         if self.posture.tongue_s.len() != 11 {

@@ -3,6 +3,9 @@ use super::System;
 use crate::body::forces::{GravityEffect, PointForceEffect};
 use crate::body::hyoid::HyoidSuspensionEffect;
 use crate::body::jaw::JawHingeEffect;
+use crate::contact::boundary_nodes;
+use crate::contact::effect::{Carrier, ContactEffect};
+use crate::contact::surface::ContactSurface;
 use crate::effect::Effect;
 use crate::fem::incompressibility::MeanDilatationEffect;
 use crate::fem::material::{IsochoricI1, LinearDeviatoric, Material, Volumetric};
@@ -10,7 +13,8 @@ use crate::fem::tissue::TissueEffect;
 use crate::model::Model;
 use crate::muscle::effect::MuscleUnitEffect;
 use crate::muscle::units::{N_UNITS, UNIT_NAMES};
-use nalgebra::Vector3;
+use crate::system::points::PointKind;
+use nalgebra::{Vector2, Vector3};
 use std::sync::Arc;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -31,6 +35,40 @@ pub enum Incompressibility {
     None,
 }
 
+/// Contact pairs a run can ask for (each builds one effect per rigid surface).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ContactPair {
+    /// Hard palate and velum (skull).
+    TonguePalate,
+    /// Lingual faces of the upper (skull) and lower (jaw) incisors.
+    TongueTeeth,
+    /// Posterior pharyngeal wall (skull).
+    TonguePharynx,
+    /// Lingual face of the mandibular symphysis (jaw).
+    TongueJaw,
+}
+
+impl ContactPair {
+    pub const ALL: [ContactPair; 4] = [
+        ContactPair::TonguePalate,
+        ContactPair::TongueTeeth,
+        ContactPair::TonguePharynx,
+        ContactPair::TongueJaw,
+    ];
+    pub fn name(&self) -> &'static str {
+        match self {
+            ContactPair::TonguePalate => "tongue-palate",
+            ContactPair::TongueTeeth => "tongue-teeth",
+            ContactPair::TonguePharynx => "tongue-pharynx",
+            ContactPair::TongueJaw => "tongue-jaw",
+        }
+    }
+    pub fn parse(s: &str) -> Option<ContactPair> {
+        ContactPair::ALL.into_iter().find(|p| p.name() == s)
+    }
+}
+
 /// Which effects a run builds, and their parameters.
 #[derive(Debug, Clone)]
 pub struct EffectOptions {
@@ -46,6 +84,8 @@ pub struct EffectOptions {
     pub damping: bool,
     /// External point forces: (label, point, force N, on-time s).
     pub forces: Vec<(String, usize, Vector3<f64>, f64)>,
+    /// Contact pairs (none by default: contact is built only when asked for).
+    pub contact: Vec<ContactPair>,
 }
 
 impl Default for EffectOptions {
@@ -60,6 +100,7 @@ impl Default for EffectOptions {
             hyoid_suspension: true,
             damping: true,
             forces: Vec::new(),
+            contact: Vec::new(),
         }
     }
 }
@@ -138,6 +179,11 @@ pub fn build_system(model: &Model, opt: &EffectOptions) -> System {
             t_on: *t,
         }));
     }
+    for pair in &opt.contact {
+        for e in contact_effects(model, *pair) {
+            effects.push(Box::new(e));
+        }
+    }
     let mut extra = Vec::new();
     if let Some(j) = lay.jaw {
         extra.push((j, model.jaw_extra_inertia));
@@ -148,4 +194,73 @@ pub fn build_system(model: &Model, opt: &EffectOptions) -> System {
         (0.0, 0.0)
     };
     System::new(model.points.clone(), effects, &extra, alpha, beta)
+}
+
+/// The contact effects of one pair: tongue surface nodes that are free to move (not riding on the
+/// jaw) against each rigid surface of the pair.
+pub fn contact_effects(model: &Model, pair: ContactPair) -> Vec<ContactEffect> {
+    let sp = &model.speaker;
+    let c = &sp.contact;
+    let to_m = |pts: &[[f64; 2]]| {
+        pts.iter()
+            .map(|p| Vector2::new(p[0], p[1]) * 0.01)
+            .collect::<Vec<_>>()
+    };
+    let nodes: Vec<usize> = boundary_nodes(&model.mesh)
+        .into_iter()
+        .filter(|&n| !matches!(model.points.kind[n], PointKind::Jaw | PointKind::Fixed))
+        .collect();
+    let band = c.band * 0.01;
+    let jaw = model.points.layout.jaw.map(|dof| Carrier::Jaw {
+        hinge: model.points.hinge,
+        dof,
+    });
+    let mut out = Vec::new();
+    let mut add =
+        |label: &str, pts: Vec<Vector2<f64>>, hw: f64, vault: f64, carrier: Option<Carrier>| {
+            if let Some(carrier) = carrier {
+                out.push(ContactEffect::new(
+                    label,
+                    nodes.clone(),
+                    ContactSurface::new(pts, hw * 0.01, vault * 0.01, band),
+                    carrier,
+                    c.stiffness,
+                ));
+            }
+        };
+    let w = &sp.wall;
+    match pair {
+        ContactPair::TonguePalate => add(
+            "tongue-palate",
+            to_m(&w.roof[2.min(w.roof.len() - 2)..]),
+            w.oral_half_width,
+            c.palate_vault,
+            Some(Carrier::Fixed),
+        ),
+        ContactPair::TongueTeeth => {
+            add(
+                "tongue-teeth (upper)",
+                to_m(&c.upper_teeth),
+                w.oral_half_width,
+                0.0,
+                Some(Carrier::Fixed),
+            );
+            add(
+                "tongue-teeth (lower)",
+                to_m(&c.lower_teeth),
+                w.oral_half_width,
+                0.0,
+                jaw,
+            );
+        }
+        ContactPair::TonguePharynx => add(
+            "tongue-pharynx",
+            to_m(&w.pharynx),
+            w.pharynx_half_width,
+            0.0,
+            Some(Carrier::Fixed),
+        ),
+        ContactPair::TongueJaw => add("tongue-jaw", to_m(&c.jaw_lingual), 2.0, 0.0, jaw),
+    }
+    out
 }

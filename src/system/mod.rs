@@ -18,6 +18,11 @@ pub struct EffectStats {
     pub name: String,
     pub calls: u64,
     pub ms: f64,
+    /// Geometric queries (contact effects only).
+    pub queries: u64,
+    /// The effect's own read-out from the last evaluation, if it has one.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub readout: Option<serde_json::Value>,
 }
 
 pub struct System {
@@ -129,6 +134,8 @@ impl System {
             let r = e.evaluate(&ctx, &mut self.asm);
             st.calls += 1;
             st.ms += t0.elapsed().as_secs_f64() * 1e3;
+            st.queries = e.queries();
+            st.readout = e.readout();
             r?;
         }
         self.pattern

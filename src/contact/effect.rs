@@ -1,0 +1,146 @@
+//! Unilateral tongue–wall contact (thesis Eq. 2.3, 2.6: forces only while in contact, never
+//! adhesive) by a stiff one-sided penalty E = ½ k d² on each penetrating surface node. The
+//! surface is fixed to the skull or rides on the jaw, which then receives the reaction torque.
+use super::surface::ContactSurface;
+use crate::effect::{Effect, EvalCtx, EvalError};
+use crate::system::assembly::{Assembly, PatternBuilder, SlotRef};
+use crate::system::points::Hinge;
+use nalgebra::{Matrix3, Vector3};
+
+/// What the surface is attached to.
+#[derive(Debug, Clone, Copy)]
+pub enum Carrier {
+    Fixed,
+    /// On the jaw: hinge and the index of θ.
+    Jaw {
+        hinge: Hinge,
+        dof: usize,
+    },
+}
+
+pub struct ContactEffect {
+    pub label: String,
+    pub nodes: Vec<usize>,
+    pub surface: ContactSurface,
+    pub carrier: Carrier,
+    /// Penalty stiffness per node (N/m).
+    pub stiffness: f64,
+    slots: Vec<SlotRef>,
+    jaw_slot: usize,
+    /// Node–surface distance queries made (after the bounding-box rejection).
+    pub queries: u64,
+    /// From the last evaluation: nodes in contact, deepest penetration (m), total force on the
+    /// tongue (N).
+    pub active: usize,
+    pub max_penetration: f64,
+    pub total_force: Vector3<f64>,
+}
+
+impl ContactEffect {
+    pub fn new(
+        label: &str,
+        nodes: Vec<usize>,
+        surface: ContactSurface,
+        carrier: Carrier,
+        stiffness: f64,
+    ) -> Self {
+        ContactEffect {
+            label: label.into(),
+            nodes,
+            surface,
+            carrier,
+            stiffness,
+            slots: Vec::new(),
+            jaw_slot: 0,
+            queries: 0,
+            active: 0,
+            max_penetration: 0.0,
+            total_force: Vector3::zeros(),
+        }
+    }
+}
+
+/// Rotation by θ about −z (the hinge's opening sense) applied to a vector.
+fn rot(theta: f64, v: &Vector3<f64>) -> Vector3<f64> {
+    let (s, c) = theta.sin_cos();
+    Vector3::new(c * v.x + s * v.y, -s * v.x + c * v.y, v.z)
+}
+
+impl Effect for ContactEffect {
+    fn name(&self) -> String {
+        format!("contact {}", self.label)
+    }
+    fn declare(&mut self, pb: &mut PatternBuilder) {
+        self.slots = self.nodes.iter().map(|&n| pb.slot(n, n)).collect();
+        if let Carrier::Jaw { dof, .. } = self.carrier {
+            self.jaw_slot = pb.dof_slot(dof, dof);
+        }
+    }
+    fn queries(&self) -> u64 {
+        self.queries
+    }
+    fn readout(&self) -> Option<serde_json::Value> {
+        Some(serde_json::json!({
+            "nodes_in_contact": self.active,
+            "max_penetration_mm": self.max_penetration * 1e3,
+            "force_n": [self.total_force.x, self.total_force.y, self.total_force.z],
+        }))
+    }
+    fn evaluate(&mut self, ctx: &EvalCtx, asm: &mut Assembly) -> Result<(), EvalError> {
+        let k = self.stiffness;
+        self.active = 0;
+        self.max_penetration = 0.0;
+        self.total_force = Vector3::zeros();
+        let theta = match self.carrier {
+            Carrier::Jaw { dof, .. } => ctx.q[dof],
+            Carrier::Fixed => 0.0,
+        };
+        for (i, &n) in self.nodes.iter().enumerate() {
+            let x = ctx.x[n];
+            // Into the surface's rest frame.
+            let y = match self.carrier {
+                Carrier::Fixed => x,
+                Carrier::Jaw { hinge, .. } => hinge.centre + rot(-theta, &(x - hinge.centre)),
+            };
+            if !self.surface.near(&y) {
+                continue;
+            }
+            self.queries += 1;
+            let Some(hit) = self.surface.query(&y) else {
+                continue;
+            };
+            let (gx, hx) = match self.carrier {
+                Carrier::Fixed => (hit.grad, hit.hess),
+                Carrier::Jaw { .. } => {
+                    let r = Matrix3::from_columns(&[
+                        rot(theta, &Vector3::x()),
+                        rot(theta, &Vector3::y()),
+                        Vector3::z(),
+                    ]);
+                    (r * hit.grad, r * hit.hess * r.transpose())
+                }
+            };
+            let f = -k * hit.d * gx;
+            asm.add_force(n, f);
+            asm.energy += 0.5 * k * hit.d * hit.d;
+            self.active += 1;
+            self.max_penetration = self.max_penetration.max(-hit.d);
+            self.total_force += f;
+            if asm.want_stiffness {
+                asm.add_block(self.slots[i], &(k * (gx * gx.transpose() + hx * hit.d)));
+            }
+            if let Carrier::Jaw { hinge, dof } = self.carrier {
+                // ∂d/∂θ at fixed x: the rest-frame point moves by ẑ × (y − h).
+                let r = y - hinge.centre;
+                let dd = hit.grad.dot(&Vector3::new(-r.y, r.x, 0.0));
+                asm.add_dof_force(dof, -k * hit.d * dd);
+                if asm.want_stiffness {
+                    // Gauss–Newton part only: the node–θ coupling is left out (Newton then
+                    // converges linearly while the jaw is in contact; forces stay exact).
+                    asm.add_dof_block(self.jaw_slot, k * dd * dd);
+                }
+            }
+        }
+        Ok(())
+    }
+}
