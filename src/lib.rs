@@ -14,6 +14,7 @@ pub mod fem;
 pub mod model;
 pub mod muscle;
 pub mod posture;
+pub mod scene;
 pub mod sim;
 pub mod solve;
 pub mod speaker;

@@ -6,6 +6,7 @@ pub mod acoustics;
 pub mod bench;
 pub mod mesh;
 pub mod muscles;
+pub mod run;
 pub mod simulate;
 
 #[derive(Debug, Parser)]
@@ -31,6 +32,8 @@ pub enum Command {
     Acoustics(acoustics::AcousticsArgs),
     /// Import a hexahedral mesh (.node/.elem) and report degenerate and near-inverted elements.
     Mesh(mesh::MeshArgs),
+    /// Run a scene file: model, effects, activation schedule, solver, outputs (data/scenes/).
+    Run(run::RunArgs),
 }
 
 pub fn main() -> ExitCode {
@@ -41,6 +44,7 @@ pub fn main() -> ExitCode {
         Command::Bench(a) => bench::run(a),
         Command::Acoustics(a) => acoustics::run(a),
         Command::Mesh(a) => mesh::run(a),
+        Command::Run(a) => run::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,108 @@
+//! `glossa run SCENE`: run one scene file (data/scenes/*.toml) and print its summary, or with
+//! `--json` one object in the shape of `glossa simulate --json` plus what the scene built.
+use crate::error::Result;
+use crate::muscle::units::UNIT_NAMES;
+use crate::scene::{self, runner, Mode};
+use clap::Args;
+use serde_json::json;
+use std::path::{Path, PathBuf};
+
+/// Run a scene file: its model, effects, activation schedule, solver and outputs.
+///
+/// Examples:
+///   glossa run data/scenes/rest.toml
+///   glossa run data/scenes/jaw_perturbation.toml --json
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    /// The scene file (TOML; see data/scenes/example.toml).
+    pub scene: PathBuf,
+    /// Print one JSON object instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+pub fn run(args: &RunArgs) -> Result<()> {
+    let sc = scene::load(&args.scene)?;
+    let (sim, rep) = runner::run(&sc)?;
+    let name = Path::new(&sc.file)
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| sc.file.clone());
+    let posture = sim.posture();
+    let mode = match sc.solver.mode {
+        Mode::Static => "static",
+        Mode::Dynamic => "dynamic",
+    };
+    let not_built = runner::contact_not_built(&sc);
+    let not_available = sc.outputs.not_available();
+    if args.json {
+        let acts: serde_json::Map<String, serde_json::Value> = UNIT_NAMES
+            .iter()
+            .zip(rep.activations.iter())
+            .map(|(n, a)| (n.to_string(), json!(a)))
+            .collect();
+        let mut out = json!({
+            "scene": name,
+            "posture_cm": posture.0,
+            "jaw_angle_deg": sim.jaw_angle_deg(),
+            "solver": {"iterations": rep.iterations, "residual": rep.residual, "wall_ms": rep.wall_ms},
+            "mode": mode,
+            "level": sc.model.level,
+            "time_s": rep.time_s,
+            "activations": acts,
+            "effects": sim.effect_stats(),
+            "contact_not_built": not_built,
+            "outputs_not_available": not_available,
+        });
+        if sc.solver.mode == Mode::Dynamic {
+            out["steps"] = json!(rep.steps);
+        }
+        println!("{out}");
+        return Ok(());
+    }
+    println!(
+        "glossa run {name} — {mode}, {} elements, t = {:.4} s",
+        sim.model.elements.len(),
+        rep.time_s
+    );
+    let effects: Vec<String> = sim.effect_stats().iter().map(|e| e.name.clone()).collect();
+    println!("effects: {}", effects.join(", "));
+    let active: Vec<String> = UNIT_NAMES
+        .iter()
+        .zip(rep.activations.iter())
+        .filter(|(_, a)| **a > 0.0)
+        .map(|(n, a)| format!("{n}={a}"))
+        .collect();
+    println!(
+        "activations at the end: {}",
+        if active.is_empty() {
+            "none".into()
+        } else {
+            active.join(" ")
+        }
+    );
+    println!("posture (cm), tip → root, then lower incisor:");
+    for (i, p) in posture.0.iter().enumerate() {
+        let label = if i == 11 {
+            "incisor".to_string()
+        } else {
+            format!("T{}", i + 1)
+        };
+        println!("  {label:>7}  x = {:+7.3}  y = {:+7.3}", p[0], p[1]);
+    }
+    println!("jaw opening: {:+.3}°", sim.jaw_angle_deg());
+    if sc.solver.mode == Mode::Dynamic {
+        println!("steps: {}", rep.steps.len());
+    }
+    println!(
+        "solver: {} iterations, residual {:.2e}, {:.1} ms",
+        rep.iterations, rep.residual, rep.wall_ms
+    );
+    if !not_built.is_empty() {
+        println!("contact not built yet: {}", not_built.join(", "));
+    }
+    if !not_available.is_empty() {
+        println!("outputs not available yet: {}", not_available.join(", "));
+    }
+    Ok(())
+}
