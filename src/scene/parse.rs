@@ -74,6 +74,15 @@ fn hint_for(msg: &str) -> String {
     }
 }
 
+/// Where schedule values sit in the text, for checks made after the schedule is built.
+#[derive(Default)]
+struct Spots {
+    /// Each unit named in a `to` table.
+    uses: Vec<(usize, Pos)>,
+    /// Each segment's `at_s`.
+    at: Vec<Pos>,
+}
+
 struct Checker<'a> {
     text: &'a str,
     file: &'a str,
@@ -127,9 +136,9 @@ impl Checker<'_> {
 
     fn scene(&self, raw: RawScene) -> Result<Scene, SceneError> {
         let model = self.model(raw.model)?;
-        let (schedule, uses) = self.schedule(raw.schedule)?;
-        let effects = self.effects(raw.effects, &schedule, &uses)?;
-        let solver = self.solver(raw.solver, &schedule)?;
+        let (schedule, spots) = self.schedule(raw.schedule)?;
+        let effects = self.effects(raw.effects, &schedule, &spots.uses)?;
+        let solver = self.solver(raw.solver, &schedule, &spots)?;
         let o = raw.outputs;
         Ok(Scene {
             file: self.file.to_string(),
@@ -199,11 +208,12 @@ impl Checker<'_> {
     }
 
     /// The schedule, and where each unit is named (for "activated but not built" errors).
-    fn schedule(&self, raw: Vec<RawSegment>) -> Result<(Schedule, Vec<(usize, Pos)>), SceneError> {
+    fn schedule(&self, raw: Vec<RawSegment>) -> Result<(Schedule, Spots), SceneError> {
         let mut segments: Vec<Segment> = Vec::with_capacity(raw.len());
-        let mut uses = Vec::new();
+        let mut spots = Spots::default();
         for s in raw {
             let at = self.number(&s.at_s, "schedule.at_s", |x| x >= 0.0, "[0, ∞)")?;
+            spots.at.push(self.pos(&s.at_s));
             if let Some(prev) = segments.last() {
                 if !(at > prev.at) {
                     return Err(self.err(
@@ -252,7 +262,7 @@ impl Checker<'_> {
                 Some(map) => {
                     for (name, v) in map.get_ref() {
                         let u = self.unit(name)?;
-                        uses.push((u, self.pos(name)));
+                        spots.uses.push((u, self.pos(name)));
                         let a = self.number(
                             v,
                             &format!("activation of {}", name.get_ref()),
@@ -273,7 +283,7 @@ impl Checker<'_> {
             }
             segments.push(Segment { at, shape, to });
         }
-        Ok((Schedule { segments }, uses))
+        Ok((Schedule { segments }, spots))
     }
 
     fn effects(
@@ -384,7 +394,12 @@ impl Checker<'_> {
         })
     }
 
-    fn solver(&self, s: RawSolver, schedule: &Schedule) -> Result<SolverSpec, SceneError> {
+    fn solver(
+        &self,
+        s: RawSolver,
+        schedule: &Schedule,
+        spots: &Spots,
+    ) -> Result<SolverSpec, SceneError> {
         let mode = s.mode.unwrap_or_default();
         let dt = match &s.dt_s {
             Some(v) => self.number(v, "solver.dt_s", |x| x > 0.0 && x <= MAX_DT, "(0, 0.05] s")?,
@@ -412,8 +427,7 @@ impl Checker<'_> {
         if let Some(d) = duration {
             if let Some(last) = schedule.segments.last() {
                 if last.at > d + TIME_EPS {
-                    let what = s.duration_s.as_ref();
-                    let pos = what.map(|w| self.pos(w)).unwrap_or_default();
+                    let pos = spots.at.last().copied().unwrap_or_default();
                     return Err(pos.error(
                         self.file,
                         format!(
