@@ -7,6 +7,7 @@ pub mod parse;
 pub mod runner;
 pub mod schedule;
 pub mod schema;
+mod sections;
 
 pub use error::{Pos, SceneError};
 pub use parse::{load, parse, parse_bytes};
