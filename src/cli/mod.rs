@@ -6,6 +6,7 @@ pub mod acoustics;
 pub mod bench;
 pub mod mesh;
 pub mod muscles;
+pub mod run;
 pub mod simulate;
 pub mod tui;
 
@@ -34,6 +35,8 @@ pub enum Command {
     Mesh(mesh::MeshArgs),
     /// Interactive terminal dashboard (or a scripted session with --script).
     Tui(tui::TuiArgs),
+    /// Run a scene file: model, effects, activation schedule, solver, outputs (data/scenes/).
+    Run(run::RunArgs),
 }
 
 pub fn main() -> ExitCode {
@@ -45,6 +48,7 @@ pub fn main() -> ExitCode {
         Command::Acoustics(a) => acoustics::run(a),
         Command::Mesh(a) => mesh::run(a),
         Command::Tui(a) => tui::run(a),
+        Command::Run(a) => run::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
