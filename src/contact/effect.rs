@@ -11,10 +11,12 @@ use nalgebra::{Matrix3, Vector3};
 #[derive(Debug, Clone, Copy)]
 pub enum Carrier {
     Fixed,
-    /// On the jaw: hinge and the index of θ.
+    /// On the jaw: hinge, the index of θ, and a point on the jaw (with a nonzero hinge tangent)
+    /// through which the node–θ stiffness coupling is assembled.
     Jaw {
         hinge: Hinge,
         dof: usize,
+        anchor: usize,
     },
 }
 
@@ -26,6 +28,7 @@ pub struct ContactEffect {
     /// Penalty stiffness per node (N/m).
     pub stiffness: f64,
     slots: Vec<SlotRef>,
+    anchor_slots: Vec<SlotRef>,
     jaw_slot: usize,
     /// Node–surface distance queries made (after the bounding-box rejection).
     pub queries: u64,
@@ -51,6 +54,7 @@ impl ContactEffect {
             carrier,
             stiffness,
             slots: Vec::new(),
+            anchor_slots: Vec::new(),
             jaw_slot: 0,
             queries: 0,
             active: 0,
@@ -72,8 +76,9 @@ impl Effect for ContactEffect {
     }
     fn declare(&mut self, pb: &mut PatternBuilder) {
         self.slots = self.nodes.iter().map(|&n| pb.slot(n, n)).collect();
-        if let Carrier::Jaw { dof, .. } = self.carrier {
+        if let Carrier::Jaw { dof, anchor, .. } = self.carrier {
             self.jaw_slot = pb.dof_slot(dof, dof);
+            self.anchor_slots = self.nodes.iter().map(|&n| pb.slot(n, anchor)).collect();
         }
     }
     fn queries(&self) -> u64 {
@@ -129,15 +134,28 @@ impl Effect for ContactEffect {
             if asm.want_stiffness {
                 asm.add_block(self.slots[i], &(k * (gx * gx.transpose() + hx * hit.d)));
             }
-            if let Carrier::Jaw { hinge, dof } = self.carrier {
-                // ∂d/∂θ at fixed x: the rest-frame point moves by ẑ × (y − h).
+            if let Carrier::Jaw { hinge, dof, anchor } = self.carrier {
+                // d(x, θ) = d_y(y), y = h + R(−θ)(x − h): ∂y/∂θ = ẑ × (y − h) = w.
                 let r = y - hinge.centre;
-                let dd = hit.grad.dot(&Vector3::new(-r.y, r.x, 0.0));
+                let w = Vector3::new(-r.y, r.x, 0.0);
+                let dd = hit.grad.dot(&w);
                 asm.add_dof_force(dof, -k * hit.d * dd);
                 if asm.want_stiffness {
-                    // Gauss–Newton part only: the node–θ coupling is left out (Newton then
-                    // converges linearly while the jaw is in contact; forces stay exact).
-                    asm.add_dof_block(self.jaw_slot, k * dd * dd);
+                    let rg = gx;
+                    // ∂θ ∇ₓd = −ẑ × (R g) + R H_y w ;  ∂θθ d = (H_y w)·w − g·(y − h)⊥
+                    let hw = hit.hess * w;
+                    let rot_hw = rot(theta, &hw);
+                    let dgx = Vector3::new(rg.y, -rg.x, 0.0) + rot_hw;
+                    let h_xt = k * (gx * dd + dgx * hit.d);
+                    let h_tt = k
+                        * (dd * dd
+                            + hit.d * (hw.dot(&w) - hit.grad.dot(&Vector3::new(r.x, r.y, 0.0))));
+                    asm.add_dof_block(self.jaw_slot, h_tt);
+                    // The (node, anchor) block maps to (node coords, θ) through the anchor's
+                    // hinge tangent c: B c = h_xθ with B = h_xθ cᵀ/|c|².
+                    let c = hinge.tangent(&ctx.x[anchor]);
+                    let b = h_xt * c.transpose() / c.norm_squared();
+                    asm.add_block(self.anchor_slots[i], &b);
                 }
             }
         }

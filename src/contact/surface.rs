@@ -1,20 +1,17 @@
-//! Rigid contact surfaces as the speaker describes them: a midsagittal polyline swept laterally,
-//! optionally vaulted (the palate's height falls toward the teeth: y − v(z), v = depth·(z/hw)²).
-//! The free side (air) is to the left of the polyline's direction of travel.
+//! Rigid walls as solids: a closed midsagittal polygon swept laterally, optionally vaulted (the
+//! palate falls toward the teeth: y − v(z), v = depth·(z/hw)²). A point inside the solid
+//! penetrates by its distance to the nearest boundary point; because a node can enter the solid
+//! only through its surface, the penetration — and so the contact force — never jumps.
 use nalgebra::{Matrix3, Vector2, Vector3};
 
 #[derive(Debug, Clone)]
 pub struct ContactSurface {
-    /// Polyline in the body's rest frame (m), free side on the left.
+    /// Closed polygon in the body's rest frame (m); the last point connects to the first.
     pub pts: Vec<Vector2<f64>>,
-    /// Lateral scale of the vault (m): the wall is lowered by vault·(z/half_width)², and keeps
-    /// falling beyond it (the palate runs down into the teeth), so the wall has no lateral edge
-    /// where a penetrating node could suddenly lose or gain its force.
+    /// Lateral scale of the vault (m).
     pub half_width: f64,
-    /// Vault depth at |z| = half_width (m).
+    /// Vault depth at |z| = half_width (m); the wall keeps falling beyond it.
     pub vault: f64,
-    /// How far behind the surface a point still counts as penetrating (m).
-    pub band: f64,
     lo: Vector2<f64>,
     hi: Vector2<f64>,
 }
@@ -28,39 +25,28 @@ pub struct Hit {
 }
 
 impl ContactSurface {
-    pub fn new(pts: Vec<Vector2<f64>>, half_width: f64, vault: f64, band: f64) -> ContactSurface {
+    pub fn new(pts: Vec<Vector2<f64>>, half_width: f64, vault: f64) -> ContactSurface {
         let mut lo = Vector2::repeat(f64::INFINITY);
         let mut hi = Vector2::repeat(f64::NEG_INFINITY);
         for p in &pts {
             lo = lo.inf(p);
             hi = hi.sup(p);
         }
-        // The vault can lower the wall by more than `vault` laterally; the band covers the rest.
-        let m = band + 4.0 * vault;
         ContactSurface {
             pts,
             half_width,
             vault,
-            band,
-            lo: lo - Vector2::repeat(m),
-            hi: hi + Vector2::repeat(m),
+            lo,
+            hi,
         }
     }
 
-    /// Cheap rejection before the exact query.
+    /// The vault offset v(z) and its derivatives.
     #[inline]
-    pub fn near(&self, p: &Vector3<f64>) -> bool {
-        p.x >= self.lo.x && p.x <= self.hi.x && p.y >= self.lo.y && p.y <= self.hi.y
-    }
-
-    /// The penetration of p, if any (d < 0 within the band).
-    pub fn query(&self, p: &Vector3<f64>) -> Option<Hit> {
-        if !self.near(p) {
-            return None;
-        }
-        let hw = self.half_width;
-        let (v, dv, ddv) = if self.vault > 0.0 {
-            let t = p.z / hw;
+    fn vault_at(&self, z: f64) -> (f64, f64, f64) {
+        if self.vault > 0.0 {
+            let hw = self.half_width;
+            let t = z / hw;
             (
                 self.vault * t * t,
                 2.0 * self.vault * t / hw,
@@ -68,60 +54,81 @@ impl ContactSurface {
             )
         } else {
             (0.0, 0.0, 0.0)
-        };
-        let q = Vector2::new(p.x, p.y + v);
-        if q.y < self.lo.y || q.y > self.hi.y {
+        }
+    }
+
+    /// Cheap rejection (bounding box of the polygon in the vaulted frame).
+    #[inline]
+    pub fn near(&self, p: &Vector3<f64>) -> bool {
+        let y = p.y + self.vault_at(p.z).0;
+        p.x >= self.lo.x && p.x <= self.hi.x && y >= self.lo.y && y <= self.hi.y
+    }
+
+    fn inside(&self, q: &Vector2<f64>) -> bool {
+        let n = self.pts.len();
+        let mut c = false;
+        for i in 0..n {
+            let (a, b) = (self.pts[i], self.pts[(i + 1) % n]);
+            if (a.y > q.y) != (b.y > q.y) {
+                let x = a.x + (q.y - a.y) * (b.x - a.x) / (b.y - a.y);
+                if q.x < x {
+                    c = !c;
+                }
+            }
+        }
+        c
+    }
+
+    /// The penetration of p, if it lies inside the wall.
+    pub fn query(&self, p: &Vector3<f64>) -> Option<Hit> {
+        if !self.near(p) {
             return None;
         }
-        // Closest feature of the polyline.
-        let mut best: Option<(f64, f64, Vector2<f64>, Matrix3<f64>)> = None; // (|dist|, d, grad2, hess2)
+        let (v, dv, ddv) = self.vault_at(p.z);
+        let q = Vector2::new(p.x, p.y + v);
+        if !self.inside(&q) {
+            return None;
+        }
+        // Nearest boundary point.
         let n = self.pts.len();
-        for i in 0..n - 1 {
-            let (a, b) = (self.pts[i], self.pts[i + 1]);
+        let mut best = (f64::INFINITY, Vector2::zeros(), false);
+        for i in 0..n {
+            let (a, b) = (self.pts[i], self.pts[(i + 1) % n]);
             let e = b - a;
             let len2 = e.norm_squared();
             if len2 == 0.0 {
                 continue;
             }
-            let t = (q - a).dot(&e) / len2;
-            let normal = Vector2::new(-e.y, e.x) / len2.sqrt();
-            let (dist, d, g, h) = if (0.0..=1.0).contains(&t) {
-                let d = normal.dot(&(q - a));
-                (d.abs(), d, normal, Matrix3::zeros())
-            } else if (t < 0.0 && i == 0) || (t > 1.0 && i == n - 2) {
-                // Beyond an open end of the wall: no contact (a signed distance there would jump).
-                continue;
-            } else {
-                // Vertex region: distance to the shared vertex, signed by the side of the segment.
-                let c = if t < 0.0 { a } else { b };
-                let r = q - c;
-                let rn = r.norm();
-                if rn < 1e-15 {
-                    continue;
-                }
-                let s = if normal.dot(&r) >= 0.0 { 1.0 } else { -1.0 };
-                let u = r / rn;
-                let mut h = Matrix3::zeros();
-                h[(0, 0)] = (1.0 - u.x * u.x) / rn;
-                h[(0, 1)] = -u.x * u.y / rn;
-                h[(1, 0)] = -u.x * u.y / rn;
-                h[(1, 1)] = (1.0 - u.y * u.y) / rn;
-                (rn, s * rn, s * u, s * h)
-            };
-            if best.as_ref().is_none_or(|b| dist < b.0) {
-                best = Some((dist, d, g, h));
+            let t = ((q - a).dot(&e) / len2).clamp(0.0, 1.0);
+            let c = a + e * t;
+            let dist = (q - c).norm();
+            if dist < best.0 {
+                best = (dist, c, t > 0.0 && t < 1.0);
             }
         }
-        let (_, d, g2, h2) = best?;
-        if d >= 0.0 || d < -self.band {
+        let (dist, c, on_edge) = best;
+        if !(dist > 1e-15) {
             return None;
         }
-        // Chain rule through (x, y + v(z)).
-        let grad = Vector3::new(g2.x, g2.y, g2.y * dv);
+        // d = −|q − c|; ∇d = (c − q)/|q − c| (outward); on an edge the distance is linear in q
+        // (zero Hessian), at a vertex ∇²d = −(I − uuᵀ)/dist.
+        let u = (c - q) / dist;
+        let mut h2 = Matrix3::zeros();
+        if !on_edge {
+            h2[(0, 0)] = -(1.0 - u.x * u.x) / dist;
+            h2[(0, 1)] = u.x * u.y / dist;
+            h2[(1, 0)] = u.x * u.y / dist;
+            h2[(1, 1)] = -(1.0 - u.y * u.y) / dist;
+        }
+        let grad = Vector3::new(u.x, u.y, u.y * dv);
         let j = Matrix3::new(1.0, 0.0, 0.0, 0.0, 1.0, dv, 0.0, 0.0, 0.0);
         let mut hess = j.transpose() * h2 * j;
-        hess[(2, 2)] += g2.y * ddv;
-        Some(Hit { d, grad, hess })
+        hess[(2, 2)] += u.y * ddv;
+        Some(Hit {
+            d: -dist,
+            grad,
+            hess,
+        })
     }
 }
 
@@ -129,40 +136,44 @@ impl ContactSurface {
 mod tests {
     use super::*;
 
+    fn square() -> ContactSurface {
+        // The solid below y = 0 (a floor), 2 m wide and 1 m deep.
+        let pts = vec![
+            Vector2::new(-1.0, 0.0),
+            Vector2::new(-1.0, -1.0),
+            Vector2::new(1.0, -1.0),
+            Vector2::new(1.0, 0.0),
+        ];
+        ContactSurface::new(pts, 1.0, 0.0)
+    }
+
     #[test]
-    fn plane_distance_and_sign() {
-        // Floor y = 0 traversed in −x: free side (left) is −y?  Left of (−1, 0) is (0, −1).
-        let s = ContactSurface::new(
-            vec![Vector2::new(1.0, 0.0), Vector2::new(-1.0, 0.0)],
-            1.0,
-            0.0,
-            0.1,
-        );
+    fn floor_distance_and_sign() {
+        let s = square();
         assert!(
-            s.query(&Vector3::new(0.0, -0.05, 0.0)).is_none(),
+            s.query(&Vector3::new(0.0, 0.05, 0.0)).is_none(),
             "free side"
         );
-        let h = s.query(&Vector3::new(0.0, 0.02, 0.0)).unwrap();
+        let h = s.query(&Vector3::new(0.0, -0.02, 0.3)).unwrap();
         assert!((h.d + 0.02).abs() < 1e-15);
-        assert!((h.grad - Vector3::new(0.0, -1.0, 0.0)).norm() < 1e-15);
+        assert!((h.grad - Vector3::new(0.0, 1.0, 0.0)).norm() < 1e-15);
     }
 
     #[test]
     fn gradient_and_hessian_match_finite_differences() {
-        let s = ContactSurface::new(
-            vec![
-                Vector2::new(0.02, 0.0),
-                Vector2::new(0.0, 0.005),
-                Vector2::new(-0.03, 0.006),
-            ],
-            0.02,
-            0.01,
-            0.02,
-        );
+        let pts = vec![
+            Vector2::new(0.02, 0.0),
+            Vector2::new(0.0, 0.005),
+            Vector2::new(-0.03, 0.006),
+            Vector2::new(-0.03, 0.03),
+            Vector2::new(0.02, 0.03),
+        ];
+        let s = ContactSurface::new(pts, 0.02, 0.01);
         for p in [
-            Vector3::new(-0.01, 0.0064, 0.008),
-            Vector3::new(0.001, 0.0046, -0.005),
-            Vector3::new(0.01, 0.0035, 0.003),
+            Vector3::new(-0.01, 0.008, 0.008),
+            Vector3::new(0.001, 0.009, -0.005),
+            Vector3::new(0.01, 0.006, 0.003),
+            Vector3::new(0.0001, 0.0057, 0.0),
         ] {
             let h = s.query(&p).expect("penetrating");
             let eps = 1e-7;
@@ -172,7 +183,10 @@ mod tests {
                 let mut pm = p;
                 pm[c] -= eps;
                 let (hp, hm) = (s.query(&pp).unwrap(), s.query(&pm).unwrap());
-                assert!(((hp.d - hm.d) / (2.0 * eps) - h.grad[c]).abs() < 1e-6);
+                assert!(
+                    ((hp.d - hm.d) / (2.0 * eps) - h.grad[c]).abs() < 1e-6,
+                    "grad {c}"
+                );
                 let dg = (hp.grad - hm.grad) / (2.0 * eps);
                 for r in 0..3 {
                     assert!(

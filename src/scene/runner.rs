@@ -110,8 +110,6 @@ pub fn effect_options(scene: &Scene, model: &Model) -> EffectOptions {
     }
 }
 
-/// Contact pairs the scene lists that the engine cannot build yet (reported in the output).
-
 /// A simulator for the scene, with its solver options.
 pub fn simulator(scene: &Scene) -> Result<Simulator> {
     let model = build_model(scene)?;

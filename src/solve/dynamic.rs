@@ -55,6 +55,8 @@ impl Default for StepOptions {
 pub struct StepStats {
     pub newton_iterations: usize,
     pub factorizations: usize,
+    /// Diagonal shifts needed to factor an indefinite step matrix.
+    pub shifts: usize,
     pub halvings: u32,
     pub substeps: u32,
 }
@@ -221,11 +223,27 @@ impl DynamicSolver {
                 for d in 0..n {
                     self.s_vals[p.diag_index(d)] += cmm * sys.mass[d];
                 }
-                if !self.lin.factor(&self.s_vals) {
-                    self.factored_h = None;
-                    return Err(GlossaError::Solver(
-                        "dynamic step: factorisation failed".into(),
-                    ));
+                // An indefinite K_F (active muscles past their optimum length, buckling) is
+                // amplified by the Rayleigh term; shift the diagonal until the matrix factors.
+                // Only the iteration matrix changes, so Newton still converges to the step's
+                // true residual.
+                let mut shift = 0.0;
+                let scale = (0..n)
+                    .map(|d| self.s_vals[p.diag_index(d)].abs())
+                    .fold(0.0, f64::max);
+                while !self.lin.factor(&self.s_vals) {
+                    let next = if shift == 0.0 { 1e-6 } else { shift * 100.0 };
+                    if next > 1.0 {
+                        self.factored_h = None;
+                        return Err(GlossaError::Solver(
+                            "dynamic step: the step matrix could not be factored".into(),
+                        ));
+                    }
+                    for d in 0..n {
+                        self.s_vals[p.diag_index(d)] += (next - shift) * scale;
+                    }
+                    shift = next;
+                    stats.shifts += 1;
                 }
                 self.factored_h = Some(h);
                 stats.factorizations += 1;

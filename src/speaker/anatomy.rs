@@ -85,11 +85,13 @@ pub struct WallSpec {
 #[serde(deny_unknown_fields)]
 pub struct ContactSpec {
     pub stiffness: f64,
-    pub band: f64,
     pub palate_vault: f64,
+    /// Closed polygons (cm, midsagittal) of the rigid walls.
+    pub palate: Vec<[f64; 2]>,
     pub upper_teeth: Vec<[f64; 2]>,
     pub lower_teeth: Vec<[f64; 2]>,
     pub jaw_lingual: Vec<[f64; 2]>,
+    pub pharynx: Vec<[f64; 2]>,
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -259,16 +261,20 @@ impl Speaker {
             }
         }
         let c = &self.contact;
-        if !(c.stiffness > 0.0 && c.band > 0.0 && c.palate_vault >= 0.0) {
-            return Err("contact: stiffness and band must be positive, palate_vault ≥ 0".into());
+        if !(c.stiffness > 0.0 && c.palate_vault >= 0.0) {
+            return Err("contact: stiffness must be positive and palate_vault ≥ 0".into());
         }
-        for (name, line) in [
+        for (name, poly) in [
+            ("palate", &c.palate),
             ("upper_teeth", &c.upper_teeth),
             ("lower_teeth", &c.lower_teeth),
             ("jaw_lingual", &c.jaw_lingual),
+            ("pharynx", &c.pharynx),
         ] {
-            if line.len() < 2 || line.iter().flatten().any(|v| !v.is_finite()) {
-                return Err(format!("contact.{name} needs at least 2 finite points"));
+            if poly.len() < 3 || poly.iter().flatten().any(|v| !v.is_finite()) {
+                return Err(format!(
+                    "contact.{name} needs a closed polygon of at least 3 finite points"
+                ));
             }
         }
         if self.posture.tongue_s.len() != 11 {

@@ -210,57 +210,43 @@ pub fn contact_effects(model: &Model, pair: ContactPair) -> Vec<ContactEffect> {
         .into_iter()
         .filter(|&n| !matches!(model.points.kind[n], PointKind::Jaw | PointKind::Fixed))
         .collect();
-    let band = c.band * 0.01;
     let jaw = model.points.layout.jaw.map(|dof| Carrier::Jaw {
         hinge: model.points.hinge,
         dof,
+        anchor: model.jaw_com,
     });
     let mut out = Vec::new();
-    let mut add =
-        |label: &str, pts: Vec<Vector2<f64>>, hw: f64, vault: f64, carrier: Option<Carrier>| {
-            if let Some(carrier) = carrier {
-                out.push(ContactEffect::new(
-                    label,
-                    nodes.clone(),
-                    ContactSurface::new(pts, hw * 0.01, vault * 0.01, band),
-                    carrier,
-                    c.stiffness,
-                ));
-            }
-        };
-    let w = &sp.wall;
+    let mut add = |label: &str, pts: &[[f64; 2]], vault: f64, carrier: Option<Carrier>| {
+        if let Some(carrier) = carrier {
+            let surface =
+                ContactSurface::new(to_m(pts), sp.wall.oral_half_width * 0.01, vault * 0.01);
+            out.push(ContactEffect::new(
+                label,
+                nodes.clone(),
+                surface,
+                carrier,
+                c.stiffness,
+            ));
+        }
+    };
     match pair {
         ContactPair::TonguePalate => add(
             "tongue-palate",
-            to_m(&w.roof[2.min(w.roof.len() - 2)..]),
-            w.oral_half_width,
+            &c.palate,
             c.palate_vault,
             Some(Carrier::Fixed),
         ),
         ContactPair::TongueTeeth => {
             add(
                 "tongue-teeth (upper)",
-                to_m(&c.upper_teeth),
-                w.oral_half_width,
+                &c.upper_teeth,
                 0.0,
                 Some(Carrier::Fixed),
             );
-            add(
-                "tongue-teeth (lower)",
-                to_m(&c.lower_teeth),
-                w.oral_half_width,
-                0.0,
-                jaw,
-            );
+            add("tongue-teeth (lower)", &c.lower_teeth, 0.0, jaw);
         }
-        ContactPair::TonguePharynx => add(
-            "tongue-pharynx",
-            to_m(&w.pharynx),
-            w.pharynx_half_width,
-            0.0,
-            Some(Carrier::Fixed),
-        ),
-        ContactPair::TongueJaw => add("tongue-jaw", to_m(&c.jaw_lingual), 2.0, 0.0, jaw),
+        ContactPair::TonguePharynx => add("tongue-pharynx", &c.pharynx, 0.0, Some(Carrier::Fixed)),
+        ContactPair::TongueJaw => add("tongue-jaw", &c.jaw_lingual, 0.0, jaw),
     }
     out
 }

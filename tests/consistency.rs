@@ -1,0 +1,82 @@
+//! The assembled tangent is the exact derivative of the generalized forces, K = −∂Q/∂q, for the
+//! full tongue system (tissue, u–P, muscles, gravity, hinge, hyoid, contact with fixed and
+//! jaw-carried walls), checked by central finite differences along random directions.
+use glossa::model::Model;
+use glossa::muscle::units::{unit_index, N_UNITS};
+use glossa::sim::Simulator;
+use glossa::system::assembly::sym_upper_matvec;
+use glossa::system::build::{ContactPair, EffectOptions};
+
+fn act(pairs: &[(&str, f64)]) -> [f64; N_UNITS] {
+    let mut a = [0.0; N_UNITS];
+    for (n, v) in pairs {
+        a[unit_index(n).unwrap()] = *v;
+    }
+    a
+}
+
+#[test]
+fn tangent_matches_finite_differences_with_contact() {
+    let opts = EffectOptions {
+        contact: ContactPair::ALL.to_vec(),
+        ..Default::default()
+    };
+    let mut s = Simulator::new(Model::default_model(1).unwrap(), &opts);
+    // A pressed state: tongue forward against the jaw and up against the palate.
+    let a = act(&[("GGp", 0.9), ("MH", 0.5), ("JC", 0.6)]);
+    s.equilibrate(&a, 0.0).unwrap();
+    let in_contact: usize = s
+        .effect_stats()
+        .iter()
+        .filter_map(|e| e.readout.as_ref())
+        .map(|r| r["nodes_in_contact"].as_u64().unwrap() as usize)
+        .sum();
+    assert!(
+        in_contact > 5,
+        "the test state must have contacts ({in_contact})"
+    );
+    let q0 = s.q.clone();
+    let n = q0.len();
+    let sys = &mut s.system;
+    let mut ev = sys.new_eval();
+    sys.evaluate(&q0, &a, 0.0, true, &mut ev).unwrap();
+    let k: Vec<f64> = ev.kf.iter().zip(&ev.ko).map(|(x, y)| x + y).collect();
+    let mut seed = 12345u64;
+    let mut rnd = || {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((seed >> 11) as f64 / (1u64 << 53) as f64) - 0.5
+    };
+    for trial in 0..4 {
+        let mut v: Vec<f64> = (0..n).map(|_| rnd()).collect();
+        let norm = v.iter().map(|x| x * x).sum::<f64>().sqrt();
+        v.iter_mut().for_each(|x| *x /= norm);
+        let mut kv = vec![0.0; n];
+        let p = &sys.pattern;
+        sym_upper_matvec(n, &p.col_ptr, &p.row_idx, &k, &v, &mut kv);
+        let h = 1e-8;
+        let qp: Vec<f64> = q0.iter().zip(&v).map(|(q, d)| q + h * d).collect();
+        let qm: Vec<f64> = q0.iter().zip(&v).map(|(q, d)| q - h * d).collect();
+        let mut ep = sys.new_eval();
+        let mut em = sys.new_eval();
+        sys.evaluate(&qp, &a, 0.0, false, &mut ep).unwrap();
+        sys.evaluate(&qm, &a, 0.0, false, &mut em).unwrap();
+        let fd: Vec<f64> = (0..n)
+            .map(|i| -(ep.force[i] - em.force[i]) / (2.0 * h))
+            .collect();
+        let err = fd
+            .iter()
+            .zip(&kv)
+            .map(|(a, b)| (a - b).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        let scale = kv.iter().map(|x| x * x).sum::<f64>().sqrt();
+        eprintln!("trial {trial}: |K v − FD| / |K v| = {:.2e}", err / scale);
+        assert!(
+            err < 1e-4 * scale,
+            "trial {trial}: tangent error {:.3e} relative",
+            err / scale
+        );
+    }
+}
