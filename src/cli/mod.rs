@@ -4,6 +4,7 @@ use std::process::ExitCode;
 
 pub mod acoustics;
 pub mod bench;
+pub mod corpus;
 pub mod mesh;
 pub mod muscles;
 pub mod simulate;
@@ -34,6 +35,8 @@ pub enum Command {
     Mesh(mesh::MeshArgs),
     /// Interactive terminal dashboard (or a scripted session with --script).
     Tui(tui::TuiArgs),
+    /// Posture corpus for the PCA (thesis §4.1.2): sampled patterns to equilibrium, resumable.
+    Corpus(corpus::CorpusArgs),
 }
 
 pub fn main() -> ExitCode {
@@ -45,6 +48,7 @@ pub fn main() -> ExitCode {
         Command::Acoustics(a) => acoustics::run(a),
         Command::Mesh(a) => mesh::run(a),
         Command::Tui(a) => tui::run(a),
+        Command::Corpus(a) => corpus::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

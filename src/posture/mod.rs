@@ -2,6 +2,9 @@
 //! root and the lower incisor — 24 numbers in cm — and the distance D of Eq. 4.5.
 use nalgebra::Vector3;
 
+pub mod corpus;
+pub mod pca;
+
 pub const N_POINTS: usize = 12;
 
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
