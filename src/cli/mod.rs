@@ -7,6 +7,7 @@ pub mod bench;
 pub mod corpus;
 pub mod mesh;
 pub mod muscles;
+pub mod pca;
 pub mod simulate;
 pub mod tui;
 
@@ -37,6 +38,8 @@ pub enum Command {
     Tui(tui::TuiArgs),
     /// Posture corpus for the PCA (thesis §4.1.2): sampled patterns to equilibrium, resumable.
     Corpus(corpus::CorpusArgs),
+    /// PCA of a corpus, muscle-function fits and workspaces (thesis §4.1, §4.2.2): posture model.
+    Pca(pca::PcaArgs),
 }
 
 pub fn main() -> ExitCode {
@@ -49,6 +52,7 @@ pub fn main() -> ExitCode {
         Command::Mesh(a) => mesh::run(a),
         Command::Tui(a) => tui::run(a),
         Command::Corpus(a) => corpus::run(a),
+        Command::Pca(a) => pca::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

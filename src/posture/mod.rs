@@ -3,7 +3,10 @@
 use nalgebra::Vector3;
 
 pub mod corpus;
+pub mod fits;
+pub mod model_file;
 pub mod pca;
+pub mod workspace;
 
 pub const N_POINTS: usize = 12;
 
