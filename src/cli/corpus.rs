@@ -139,7 +139,7 @@ pub fn run(args: &CorpusArgs) -> Result<()> {
         checkpoint: args.checkpoint,
     };
     let dir = &args.out;
-    std::fs::create_dir_all(dir.join("chunks")).map_err(io(dir))?;
+    std::fs::create_dir_all(dir).map_err(io(dir))?;
     if dir.join(META_FILE).exists() {
         let old = CorpusMeta::read(dir)?;
         if old != meta {
@@ -162,6 +162,7 @@ pub fn run(args: &CorpusArgs) -> Result<()> {
     } else {
         write_meta(dir, &meta)?;
     }
+    std::fs::create_dir_all(dir.join("chunks")).map_err(io(dir))?;
     let indices: Vec<u64> = meta.indices().collect();
     let chunks: Vec<&[u64]> = indices.chunks(args.checkpoint as usize).collect();
     let chunk_path = |c: usize| dir.join("chunks").join(format!("c{c:06}.csv"));
