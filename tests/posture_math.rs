@@ -14,7 +14,7 @@ fn gauss(r: &mut SplitMix64) -> f64 {
 
 /// Data with covariance Q diag(s²) Qᵀ for a fixed rotation Q (Householder of a fixed vector).
 fn synthetic(n: usize) -> (Vec<[f64; 24]>, Vec<f64>, Vec<[f64; 24]>) {
-    let sd: Vec<f64> = (0..24).map(|k| 3.0 * 0.6f64.powi(k as i32)).collect();
+    let sd: Vec<f64> = (0..24i32).map(|k| 3.0 * 0.6f64.powi(k)).collect();
     let h: Vec<f64> = (0..24)
         .map(|k| ((k * 7 % 11) as f64 - 5.0) / 10.0)
         .collect();
@@ -174,6 +174,14 @@ fn model_file_round_trip_and_mismatch_refusal() {
     assert!((0..6).all(|k| (back[k] - c[k]).abs() < 1e-9));
     assert_eq!(l.muscle_functions_at(&[0.0; 6])[3], [1.0; 6]);
     assert_eq!(l.muscle_functions_at(&[1.0; 6])[17], [2.0; 6]);
+    assert!(l.check_rest(&m.rest_posture, 1e-3).is_ok());
+    let mut moved = m.rest_posture;
+    moved.0[0][1] += 0.5;
+    assert!(l
+        .check_rest(&moved, 1e-3)
+        .unwrap_err()
+        .to_string()
+        .contains("engine changed"));
     let mid = l.muscle_functions_at(&[0.5; 6])[0][0];
     assert!((mid - 1.5).abs() < 1e-12);
     let refuse = |t: Tag, needle: &str| {

@@ -59,7 +59,7 @@ impl SplitMix64 {
     }
     /// Uniform integer in 0..n.
     pub fn below(&mut self, n: usize) -> usize {
-        ((self.next_u64() >> 11) as u128 * n as u128 >> 53) as usize
+        (((self.next_u64() >> 11) as u128 * n as u128) >> 53) as usize
     }
 }
 

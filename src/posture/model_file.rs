@@ -124,6 +124,18 @@ impl PostureModel {
         muscle_functions_at(&self.workspaces, c)
     }
 
+    /// Refuse a model whose rest equilibrium differs from the engine's by more than `tol_cm`
+    /// (Eq. 4.5): the tag cannot see engine changes (contact, solver), the rest posture can.
+    pub fn check_rest(&self, engine_rest: &Posture, tol_cm: f64) -> Result<()> {
+        let d = self.rest_posture.distance(engine_rest);
+        if d > tol_cm {
+            return Err(GlossaError::Invalid(format!(
+                "posture model rest posture differs from the engine's by {d:.4} cm (> {tol_cm} cm): the engine changed; recompute it with glossa corpus + glossa pca"
+            )));
+        }
+        Ok(())
+    }
+
     /// Unit increments (activation) of the 18 units, from rest.
     pub fn unit_increments(&self) -> [f64; N_UNITS] {
         std::array::from_fn(|u| self.fits[u].unit_increment)
