@@ -4,8 +4,10 @@ use std::process::ExitCode;
 
 pub mod acoustics;
 pub mod bench;
+pub mod corpus;
 pub mod mesh;
 pub mod muscles;
+pub mod pca;
 pub mod run;
 pub mod simulate;
 pub mod tui;
@@ -37,6 +39,10 @@ pub enum Command {
     Tui(tui::TuiArgs),
     /// Run a scene file: model, effects, activation schedule, solver, outputs (data/scenes/).
     Run(run::RunArgs),
+    /// Posture corpus for the PCA (thesis §4.1.2): sampled patterns to equilibrium, resumable.
+    Corpus(corpus::CorpusArgs),
+    /// PCA of a corpus, muscle-function fits and workspaces (thesis §4.1, §4.2.2): posture model.
+    Pca(pca::PcaArgs),
 }
 
 pub fn main() -> ExitCode {
@@ -49,6 +55,8 @@ pub fn main() -> ExitCode {
         Command::Mesh(a) => mesh::run(a),
         Command::Tui(a) => tui::run(a),
         Command::Run(a) => run::run(a),
+        Command::Corpus(a) => corpus::run(a),
+        Command::Pca(a) => pca::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
