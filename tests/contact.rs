@@ -24,17 +24,43 @@ fn block(top_dy: f64) -> (System, Vec<usize>, Vec<usize>, Vec<f64>) {
     let mesh = box_mesh(l, [4, 2, 4], 0.0);
     let top = |x: &Vector3<f64>| (x.y - l[1]).abs() < 1e-12;
     let mut rig = Rig::new(&mesh, |_, x| top(x)).unwrap();
-    let top_nodes: Vec<usize> = (0..mesh.nodes.len()).filter(|&p| top(&mesh.nodes[p])).collect();
+    let top_nodes: Vec<usize> = (0..mesh.nodes.len())
+        .filter(|&p| top(&mesh.nodes[p]))
+        .collect();
     for &p in &top_nodes {
         rig.points.rest[p].y += top_dy;
     }
-    let bottom: Vec<usize> = (0..mesh.nodes.len()).filter(|&p| mesh.nodes[p].y.abs() < 1e-12).collect();
+    let bottom: Vec<usize> = (0..mesh.nodes.len())
+        .filter(|&p| mesh.nodes[p].y.abs() < 1e-12)
+        .collect();
     let mu = 3000.0;
-    let floor = ContactSurface::new(vec![Vector2::new(-1.0, 0.0), Vector2::new(-1.0, -1.0), Vector2::new(1.0, -1.0), Vector2::new(1.0, 0.0)], 1.0, 0.0);
+    let floor = ContactSurface::new(
+        vec![
+            Vector2::new(-1.0, 0.0),
+            Vector2::new(-1.0, -1.0),
+            Vector2::new(1.0, -1.0),
+            Vector2::new(1.0, 0.0),
+        ],
+        1.0,
+        0.0,
+    );
     let effects: Vec<Box<dyn Effect>> = vec![
-        Box::new(TissueEffect::new(rig.elements.clone(), Arc::new(IsochoricI1::NeoHookean { mu }), None)),
-        Box::new(MeanDilatationEffect::new(rig.elements.clone(), Volumetric::from_poisson(mu, 0.45))),
-        Box::new(ContactEffect::new("floor", bottom.clone(), floor, Carrier::Fixed, 2e4)),
+        Box::new(TissueEffect::new(
+            rig.elements.clone(),
+            Arc::new(IsochoricI1::NeoHookean { mu }),
+            None,
+        )),
+        Box::new(MeanDilatationEffect::new(
+            rig.elements.clone(),
+            Volumetric::from_poisson(mu, 0.45),
+        )),
+        Box::new(ContactEffect::new(
+            "floor",
+            bottom.clone(),
+            floor,
+            Carrier::Fixed,
+            2e4,
+        )),
     ];
     let sys = System::new(rig.points.clone(), effects, &[], 0.0, 0.0);
     let mut q = sys.points.rest_q();
@@ -48,14 +74,27 @@ fn block(top_dy: f64) -> (System, Vec<usize>, Vec<usize>, Vec<f64>) {
 }
 
 fn contact_readout(sys: &System) -> (f64, f64, usize) {
-    let r = sys.stats.iter().find(|s| s.name == "contact floor").unwrap().readout.clone().unwrap();
-    (r["force_n"][1].as_f64().unwrap(), r["max_penetration_mm"].as_f64().unwrap(), r["nodes_in_contact"].as_u64().unwrap() as usize)
+    let r = sys
+        .stats
+        .iter()
+        .find(|s| s.name == "contact floor")
+        .unwrap()
+        .readout
+        .clone()
+        .unwrap();
+    (
+        r["force_n"][1].as_f64().unwrap(),
+        r["max_penetration_mm"].as_f64().unwrap(),
+        r["nodes_in_contact"].as_u64().unwrap() as usize,
+    )
 }
 
 #[test]
 fn block_pressed_on_plane_reaction_equals_load() {
     let (mut sys, top, _, mut q) = block(-0.002);
-    let st = StaticSolver::new(&sys).solve(&mut sys, &mut q, &ZERO, 0.0, &NewtonOptions::default()).unwrap();
+    let st = StaticSolver::new(&sys)
+        .solve(&mut sys, &mut q, &ZERO, 0.0, &NewtonOptions::default())
+        .unwrap();
     assert!(st.converged);
     let mut ev = sys.new_eval();
     sys.evaluate(&q, &ZERO, 0.0, false, &mut ev).unwrap();
@@ -63,7 +102,10 @@ fn block_pressed_on_plane_reaction_equals_load() {
     let (reaction, pen_mm, n) = contact_readout(&sys);
     eprintln!("block: load {load:.5} N, contact reaction {reaction:.5} N on {n} nodes, penetration {pen_mm:.4} mm");
     assert!(load > 0.1, "the block is compressed");
-    assert!((reaction - load).abs() < 1e-6 * load, "reaction {reaction} vs load {load}");
+    assert!(
+        (reaction - load).abs() < 1e-6 * load,
+        "reaction {reaction} vs load {load}"
+    );
     assert!(pen_mm < 0.1, "penetration {pen_mm} mm");
     assert!(n > 0);
 }
@@ -73,7 +115,9 @@ fn release_and_separation_leave_no_force() {
     // Lifted 1 mm: the block hangs from its top; the floor must not hold it (no adhesion).
     for dy in [0.001, 0.0] {
         let (mut sys, _, bottom, mut q) = block(dy);
-        StaticSolver::new(&sys).solve(&mut sys, &mut q, &ZERO, 0.0, &NewtonOptions::default()).unwrap();
+        StaticSolver::new(&sys)
+            .solve(&mut sys, &mut q, &ZERO, 0.0, &NewtonOptions::default())
+            .unwrap();
         let mut ev = sys.new_eval();
         sys.evaluate(&q, &ZERO, 0.0, false, &mut ev).unwrap();
         let (force, pen, n) = contact_readout(&sys);
@@ -97,30 +141,68 @@ fn act(pairs: &[(&str, f64)]) -> [f64; N_UNITS] {
 /// (the saturation effect, thesis §1.3), unlike the same change without contact.
 #[test]
 fn tongue_closure_against_palate_saturates() {
-    let pattern = |g: f64| act(&[("GGp", g), ("Ta", 1.0), ("Tm", 1.0), ("Tp", 1.0), ("MH", 1.0), ("JC", 0.5)]);
+    let pattern = |g: f64| {
+        act(&[
+            ("GGp", g),
+            ("Ta", 1.0),
+            ("Tm", 1.0),
+            ("Tp", 1.0),
+            ("MH", 1.0),
+            ("JC", 0.5),
+        ])
+    };
     let mut moved = Vec::new();
     for contact in [true, false] {
-        let opts = EffectOptions { contact: if contact { ContactPair::ALL.to_vec() } else { vec![] }, ..Default::default() };
+        let opts = EffectOptions {
+            contact: if contact {
+                ContactPair::ALL.to_vec()
+            } else {
+                vec![]
+            },
+            ..Default::default()
+        };
         let mut s = Simulator::new(Model::default_model(1).unwrap(), &opts);
         let mut postures = Vec::new();
         for g in [0.7, 1.0] {
             s.q = s.rest_q();
-            let st = s.equilibrate(&pattern(g), 0.0).unwrap_or_else(|e| panic!("contact {contact}, GGp {g}: {e}"));
+            let st = s
+                .equilibrate(&pattern(g), 0.0)
+                .unwrap_or_else(|e| panic!("contact {contact}, GGp {g}: {e}"));
             assert!(st.converged);
             postures.push(s.posture());
             if contact {
-                let palate = s.effect_stats().iter().find(|e| e.name == "contact tongue-palate").unwrap().readout.clone().unwrap();
-                assert!(palate["nodes_in_contact"].as_u64().unwrap() > 0, "the dorsum reaches the palate");
+                let palate = s
+                    .effect_stats()
+                    .iter()
+                    .find(|e| e.name == "contact tongue-palate")
+                    .unwrap()
+                    .readout
+                    .clone()
+                    .unwrap();
+                assert!(
+                    palate["nodes_in_contact"].as_u64().unwrap() > 0,
+                    "the dorsum reaches the palate"
+                );
                 for e in s.effect_stats().iter().filter_map(|e| e.readout.as_ref()) {
                     assert!(e["max_penetration_mm"].as_f64().unwrap() < 0.1);
                 }
             }
         }
         // Movement of the blade/dorsum points T3–T5 from GGp 0.7 to 1.0.
-        let d: f64 = (2..=4).map(|i| ((postures[1].0[i][0] - postures[0].0[i][0]).powi(2) + (postures[1].0[i][1] - postures[0].0[i][1]).powi(2)).sqrt()).sum::<f64>() / 3.0;
+        let d: f64 = (2..=4)
+            .map(|i| {
+                ((postures[1].0[i][0] - postures[0].0[i][0]).powi(2)
+                    + (postures[1].0[i][1] - postures[0].0[i][1]).powi(2))
+                .sqrt()
+            })
+            .sum::<f64>()
+            / 3.0;
         moved.push(d);
     }
-    eprintln!("T3–T5 move {:.4} cm with contact, {:.4} cm without", moved[0], moved[1]);
+    eprintln!(
+        "T3–T5 move {:.4} cm with contact, {:.4} cm without",
+        moved[0], moved[1]
+    );
     assert!(moved[0] < 0.5 * moved[1], "saturation: {moved:?}");
 }
 
@@ -128,11 +210,21 @@ fn tongue_closure_against_palate_saturates() {
 fn no_contact_effect_means_no_queries_and_none_built() {
     let mut s = Simulator::new(Model::default_model(1).unwrap(), &EffectOptions::default());
     s.equilibrate(&act(&[("GGp", 0.3)]), 0.0).unwrap();
-    assert!(s.effect_stats().iter().all(|e| !e.name.starts_with("contact") && e.queries == 0));
-    let opts = EffectOptions { contact: vec![ContactPair::TonguePalate], ..Default::default() };
+    assert!(s
+        .effect_stats()
+        .iter()
+        .all(|e| !e.name.starts_with("contact") && e.queries == 0));
+    let opts = EffectOptions {
+        contact: vec![ContactPair::TonguePalate],
+        ..Default::default()
+    };
     let mut s = Simulator::new(Model::default_model(1).unwrap(), &opts);
     s.equilibrate(&act(&[("GGp", 0.3)]), 0.0).unwrap();
-    let c: Vec<_> = s.effect_stats().iter().filter(|e| e.name.starts_with("contact")).collect();
+    let c: Vec<_> = s
+        .effect_stats()
+        .iter()
+        .filter(|e| e.name.starts_with("contact"))
+        .collect();
     assert_eq!(c.len(), 1);
     assert!(c[0].queries > 0);
 }
