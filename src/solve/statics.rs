@@ -15,6 +15,8 @@ pub struct NewtonOptions {
     /// …or when a full Newton step moves no coordinate more than this (m, or rad).
     pub tol_step: f64,
     pub max_iterations: usize,
+    /// Modified Newton: keep the factorised tangent while the residual contracts fast.
+    pub lagged: bool,
 }
 
 impl Default for NewtonOptions {
@@ -23,6 +25,7 @@ impl Default for NewtonOptions {
             tol_force: 1e-7,
             tol_step: 1e-9,
             max_iterations: 60,
+            lagged: true,
         }
     }
 }
@@ -34,6 +37,7 @@ pub struct SolveStats {
     pub wall_ms: f64,
     pub line_search_cuts: usize,
     pub shifts: usize,
+    pub factorizations: usize,
     pub converged: bool,
 }
 
@@ -68,7 +72,69 @@ impl StaticSolver {
         }
     }
 
+    /// Factor K (+ a diagonal shift when needed) at the state held in `self.eval`; returns the
+    /// Newton direction in `self.d` with its slope r·d > 0, or an error.
+    fn direction(
+        &mut self,
+        sys: &System,
+        n: usize,
+        it: usize,
+        st: &mut SolveStats,
+        factor: bool,
+    ) -> Result<f64> {
+        let mut shift = 0.0;
+        let diag_scale: f64 = (0..n)
+            .map(|d| {
+                let k = sys.pattern.diag_index(d);
+                (self.eval.kf[k] + self.eval.ko[k]).abs()
+            })
+            .fold(0.0, f64::max);
+        let mut need_factor = factor;
+        loop {
+            let mut ok = true;
+            if need_factor {
+                for (s, (a, b)) in self
+                    .s_vals
+                    .iter_mut()
+                    .zip(self.eval.kf.iter().zip(&self.eval.ko))
+                {
+                    *s = a + b;
+                }
+                if shift > 0.0 {
+                    for d in 0..n {
+                        self.s_vals[sys.pattern.diag_index(d)] += shift * diag_scale;
+                    }
+                }
+                ok = self.lin.factor(&self.s_vals);
+                st.factorizations += 1;
+            }
+            self.d.copy_from_slice(&self.eval.force);
+            if ok {
+                self.lin.solve(&mut self.d);
+            }
+            let slope = dot(&self.d, &self.eval.force);
+            if ok && slope > 0.0 && self.d.iter().all(|v| v.is_finite()) {
+                return Ok(slope);
+            }
+            if !need_factor {
+                return Err(GlossaError::Solver("stale factorisation".into()));
+            }
+            st.shifts += 1;
+            shift = if shift == 0.0 { 1e-6 } else { shift * 10.0 };
+            need_factor = true;
+            if shift > 1e3 {
+                return Err(GlossaError::Solver(format!(
+                    "static solve: no descent direction at iteration {it} (residual {:.3e})",
+                    st.residual
+                )));
+            }
+        }
+    }
+
     /// Drive q to equilibrium under activations `act` at time `time` (for switched forces).
+    ///
+    /// With `opt.lagged`, the factorised tangent is kept while Newton contracts well (modified
+    /// Newton): such iterations cost one force evaluation and one triangular solve.
     pub fn solve(
         &mut self,
         sys: &mut System,
@@ -80,11 +146,13 @@ impl StaticSolver {
         let t0 = Instant::now();
         let mut st = SolveStats::default();
         let n = q.len();
+        sys.evaluate(q, act, time, true, &mut self.eval)
+            .map_err(|e| eval_error(e, "static solve"))?;
+        // `fresh`: self.eval holds the tangent at q, to be factored; otherwise the previous
+        // factorisation is reused (modified Newton).
+        let mut fresh = true;
         for it in 0..opt.max_iterations {
-            sys.evaluate(q, act, time, true, &mut self.eval)
-                .map_err(|e| eval_error(e, "static solve"))?;
-            let r = &self.eval.force;
-            st.residual = inf_norm(r);
+            st.residual = inf_norm(&self.eval.force);
             st.iterations = it;
             if !st.residual.is_finite() {
                 return Err(GlossaError::Solver(
@@ -95,58 +163,34 @@ impl StaticSolver {
                 st.converged = true;
                 break;
             }
-            // Newton direction, shifting the diagonal until it is a descent direction.
-            let mut shift = 0.0;
-            let diag_scale: f64 = (0..n)
-                .map(|d| {
-                    let k = sys.pattern.diag_index(d);
-                    (self.eval.kf[k] + self.eval.ko[k]).abs()
-                })
-                .fold(0.0, f64::max);
-            loop {
-                for (s, (a, b)) in self
-                    .s_vals
-                    .iter_mut()
-                    .zip(self.eval.kf.iter().zip(&self.eval.ko))
-                {
-                    *s = a + b;
+            let slope = match self.direction(sys, n, it, &mut st, fresh) {
+                Ok(s) => s,
+                Err(_) if !fresh => {
+                    // The lagged factorisation no longer gives a descent direction: renew it.
+                    sys.evaluate(q, act, time, true, &mut self.eval)
+                        .map_err(|e| eval_error(e, "static solve"))?;
+                    self.direction(sys, n, it, &mut st, true)?
                 }
-                if shift > 0.0 {
-                    for d in 0..n {
-                        let k = sys.pattern.diag_index(d);
-                        self.s_vals[k] += shift * diag_scale;
-                    }
-                }
-                let ok = self.lin.factor(&self.s_vals);
-                self.d.copy_from_slice(&self.eval.force);
-                if ok {
-                    self.lin.solve(&mut self.d);
-                }
-                let slope = dot(&self.d, &self.eval.force);
-                if ok && slope > 0.0 && self.d.iter().all(|v| v.is_finite()) {
-                    break;
-                }
-                st.shifts += 1;
-                shift = if shift == 0.0 { 1e-6 } else { shift * 10.0 };
-                if shift > 1e3 {
-                    return Err(GlossaError::Solver(format!(
-                        "static solve: no descent direction at iteration {it} (residual {:.3e})",
-                        st.residual
-                    )));
-                }
-            }
-            let slope = dot(&self.d, &self.eval.force);
+                Err(e) => return Err(e),
+            };
+            let newton_step = fresh;
             let e0 = self.eval.energy;
+            let r0 = st.residual;
             let mut step = 1.0;
             let mut accepted = false;
+            // Exact Newton evaluates the tangent at the trial point (usually accepted).
+            let want_k = !opt.lagged;
             for _ in 0..30 {
                 for i in 0..n {
                     self.trial[i] = q[i] + step * self.d[i];
                 }
-                match sys.energy(&self.trial, act, time, &mut self.scratch) {
-                    Ok(e)
-                        if e <= e0 - 1e-4 * step * slope
-                            || (e - e0).abs() <= 1e-13 * (1.0 + e0.abs()) =>
+                match sys.evaluate(&self.trial, act, time, want_k, &mut self.scratch) {
+                    // Armijo on the energy; near convergence, where energy differences are at
+                    // round-off, a step that lowers the residual is accepted.
+                    Ok(())
+                        if self.scratch.energy <= e0 - 1e-4 * step * slope
+                            || ((self.scratch.energy - e0).abs() <= 1e-10 * (1.0 + e0.abs())
+                                && inf_norm(&self.scratch.force) < r0) =>
                     {
                         accepted = true;
                         break;
@@ -157,6 +201,13 @@ impl StaticSolver {
                     }
                 }
             }
+            if !accepted && !newton_step {
+                // The lagged direction failed: renew the tangent at q and try again.
+                sys.evaluate(q, act, time, true, &mut self.eval)
+                    .map_err(|e| eval_error(e, "static solve"))?;
+                fresh = true;
+                continue;
+            }
             if !accepted {
                 return Err(GlossaError::Solver(format!(
                     "static solve: line search failed at iteration {it} (residual {:.3e})",
@@ -164,15 +215,24 @@ impl StaticSolver {
                 )));
             }
             q.copy_from_slice(&self.trial);
-            if step == 1.0 && inf_norm(&self.d) < opt.tol_step {
-                st.iterations = it + 1;
-                sys.evaluate(q, act, time, false, &mut self.scratch)
-                    .map_err(|e| eval_error(e, "static solve"))?;
-                st.residual = inf_norm(&self.scratch.force);
+            std::mem::swap(&mut self.eval, &mut self.scratch);
+            st.iterations = it + 1;
+            if newton_step && step == 1.0 && inf_norm(&self.d) < opt.tol_step {
+                st.residual = inf_norm(&self.eval.force);
                 st.converged = true;
                 break;
             }
-            st.iterations = it + 1;
+            if want_k {
+                fresh = true;
+            } else {
+                // Keep the factorisation while the residual falls fast; else renew the tangent.
+                let contraction = inf_norm(&self.eval.force) / r0;
+                fresh = !(step == 1.0 && contraction < 0.5);
+                if fresh {
+                    sys.evaluate(q, act, time, true, &mut self.eval)
+                        .map_err(|e| eval_error(e, "static solve"))?;
+                }
+            }
         }
         st.wall_ms = t0.elapsed().as_secs_f64() * 1e3;
         if !st.converged {
