@@ -16,6 +16,10 @@ pub struct BenchArgs {
     /// Mesh levels to measure.
     #[arg(long, value_delimiter = ',', default_value = "1,2")]
     pub levels: Vec<u32>,
+    /// Also measure what each effect costs (tissue + gravity → + muscles → + mixed u–P →
+    /// + contact) on the /i/-like closure.
+    #[arg(long)]
+    pub effects: bool,
     /// Also benchmark the imported ArtiSynth tongue found in this folder.
     #[arg(long)]
     pub artisynth: Option<std::path::PathBuf>,
@@ -92,6 +96,60 @@ pub fn bench_level(level: u32) -> Result<Value> {
     }))
 }
 
+/// What each effect costs: the same /i/-like pattern solved with a growing set of effects; per
+/// configuration the static solve time (median of 5) and each effect's share.
+pub fn bench_effects(level: u32) -> Result<Value> {
+    use crate::system::build::{ContactPair, Incompressibility};
+    let a = crate::muscle::units::parse_activations("GGp=1,Ta=1,Tm=1,Tp=1,MH=1,JC=0.5")
+        .map_err(crate::error::GlossaError::Invalid)?;
+    let configs: [(&str, EffectOptions); 4] = [
+        (
+            "tissue + gravity",
+            EffectOptions {
+                units: [false; N_UNITS],
+                incompressibility: Incompressibility::None,
+                ..Default::default()
+            },
+        ),
+        (
+            "+ muscles",
+            EffectOptions {
+                incompressibility: Incompressibility::None,
+                ..Default::default()
+            },
+        ),
+        ("+ mixed u-P", EffectOptions::default()),
+        (
+            "+ contact",
+            EffectOptions {
+                contact: ContactPair::ALL.to_vec(),
+                ..Default::default()
+            },
+        ),
+    ];
+    let mut rows = Vec::new();
+    for (label, opts) in configs {
+        let mut sim = Simulator::new(Model::default_model(level)?, &opts);
+        let mut times = Vec::new();
+        let mut iters = 0;
+        for _ in 0..5 {
+            sim.q = sim.rest_q();
+            sim.system.reset_stats();
+            let t0 = Instant::now();
+            iters = sim.equilibrate(&a, 0.0)?.iterations;
+            times.push(t0.elapsed().as_secs_f64() * 1e3);
+        }
+        times.sort_by(f64::total_cmp);
+        let effects: Vec<Value> = sim
+            .effect_stats()
+            .iter()
+            .map(|e| json!({"name": e.name, "calls": e.calls, "ms": e.ms, "queries": e.queries}))
+            .collect();
+        rows.push(json!({"effects": label, "static_solve_ms": times[2], "newton_iterations": iters, "per_effect": effects}));
+    }
+    Ok(json!(rows))
+}
+
 pub fn run(args: &BenchArgs) -> Result<()> {
     let mut levels = Vec::new();
     for &l in &args.levels {
@@ -102,7 +160,13 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         Some(dir) => bench_artisynth(dir)?,
         None => Value::Null,
     };
+    let effects = if args.effects {
+        bench_effects(1)?
+    } else {
+        Value::Null
+    };
     let out = json!({
+        "effects": effects,
         "artisynth": artisynth,
         "static_equilibrium_ms": first["static_equilibrium_ms"],
         "dynamic_step_ms": first["dynamic_step_ms"],
@@ -112,6 +176,16 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     if args.json {
         println!("{out}");
     } else {
+        if let Some(rows) = out["effects"].as_array() {
+            for r in rows {
+                println!(
+                    "{:<18} static solve {:7.2} ms, {} Newton iterations",
+                    r["effects"].as_str().unwrap_or(""),
+                    r["static_solve_ms"].as_f64().unwrap_or(0.0),
+                    r["newton_iterations"]
+                );
+            }
+        }
         for l in out["levels"].as_array().unwrap() {
             println!(
                 "level {} ({} elements, {} dofs): static equilibrium median {:.2} ms (max {:.2}), dynamic step median {:.2} ms, {:.2}× real time at dt = 5 ms",
