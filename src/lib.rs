@@ -19,5 +19,6 @@ pub mod scene;
 pub mod sim;
 pub mod solve;
 pub mod speaker;
+pub mod study;
 pub mod system;
 pub mod tui;

@@ -10,6 +10,7 @@ pub mod muscles;
 pub mod pca;
 pub mod run;
 pub mod simulate;
+pub mod study;
 pub mod tui;
 
 #[derive(Debug, Parser)]
@@ -43,6 +44,8 @@ pub enum Command {
     Corpus(corpus::CorpusArgs),
     /// PCA of a corpus, muscle-function fits and workspaces (thesis §4.1, §4.2.2): posture model.
     Pca(pca::PcaArgs),
+    /// Studies: what accuracy costs in time (mesh level, tolerance, u-P, dt, settling, PCA).
+    Study(study::StudyArgs),
 }
 
 pub fn main() -> ExitCode {
@@ -57,6 +60,7 @@ pub fn main() -> ExitCode {
         Command::Run(a) => run::run(a),
         Command::Corpus(a) => corpus::run(a),
         Command::Pca(a) => pca::run(a),
+        Command::Study(a) => study::run_study(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,3 @@
+//! Studies: sweeps that measure what each modelling and numerical choice costs and buys.
+pub mod accuracy;
+pub mod plot;
