@@ -302,3 +302,44 @@ pub fn pareto(rows: &[Row]) -> Vec<bool> {
         })
         .collect()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row(sweep: &'static str, e: f64, ms: f64) -> Row {
+        Row {
+            sweep,
+            setting: format!("{e}/{ms}"),
+            error_cm: e,
+            ms,
+            reference: false,
+        }
+    }
+
+    #[test]
+    fn pareto_front_is_per_sweep_and_strict() {
+        let rows = vec![
+            row("a", 0.1, 1.0),
+            row("a", 0.01, 10.0),
+            row("a", 0.1, 20.0),
+            row("a", 0.001, 100.0),
+            row("b", 1.0, 1000.0),
+        ];
+        assert_eq!(pareto(&rows), vec![true, true, false, true, true]);
+    }
+
+    #[test]
+    fn plot_writes_an_svg() {
+        let rows = vec![
+            row("a", 0.1, 1.0),
+            row("a", 0.0, 10.0),
+            row("b", 0.01, 0.001),
+        ];
+        let p = std::env::temp_dir().join(format!("glossa-pareto-{}.svg", std::process::id()));
+        crate::study::plot::pareto_svg(&rows, &p).unwrap();
+        let svg = std::fs::read_to_string(&p).unwrap();
+        assert!(svg.contains("<svg") && svg.contains("what accuracy costs"));
+        std::fs::remove_file(&p).ok();
+    }
+}
