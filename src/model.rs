@@ -5,7 +5,7 @@ use crate::error::Result;
 use crate::fem::hex8::Hex8Ref;
 use crate::muscle::effect::{Fibre, FibrePoint};
 use crate::muscle::units::{unit_index, N_UNITS};
-use crate::speaker::anatomy::{PathPoint, Speaker};
+use crate::speaker::anatomy::{MuscleSpec, PathPoint, Speaker};
 use crate::speaker::mesh::{HexMesh, TriSurface};
 use crate::speaker::mesher::{TongueMesh, CM};
 use crate::speaker::surfaces::{merge, sweep};
@@ -47,6 +47,36 @@ pub struct Model {
     pub wall: TriSurface,
     pub jaw_surface: TriSurface,
     pub tongue_volume: f64,
+}
+
+/// Fibre groups (lateral copies, own F_max if given) of one unit → fibres with their F_max:
+/// fibres with their own value carry it (split over copies); the unit's value is split over all
+/// remaining fibre copies.
+pub(crate) type FibreGroup = (Vec<Vec<FibrePoint>>, Option<f64>);
+
+pub(crate) fn distribute_fmax(ms: &MuscleSpec, groups: Vec<FibreGroup>) -> Result<Vec<Fibre>> {
+    let n_rest: usize = groups
+        .iter()
+        .filter(|g| g.1.is_none())
+        .map(|g| g.0.len())
+        .sum();
+    let mut out = Vec::new();
+    for (copies, fmax) in groups {
+        let nc = copies.len().max(1) as f64;
+        let per = match fmax {
+            Some(f) => f / nc,
+            None => {
+                ms.fmax.ok_or_else(|| {
+                    GlossaError::Invalid(format!(
+                        "muscle {}: no fmax for the unit or its fibres",
+                        ms.unit
+                    ))
+                })? / n_rest.max(1) as f64
+            }
+        };
+        out.extend(copies.into_iter().map(|points| Fibre { points, fmax: per }));
+    }
+    Ok(out)
 }
 
 fn v2(p: [f64; 2], z: f64) -> Vector3<f64> {
@@ -229,33 +259,7 @@ impl Model {
                 }
                 groups.push((copies, fs.fmax));
             }
-            // F_max: fibres with their own value carry it (split over copies); the unit's value is
-            // split over all remaining fibre copies.
-            let n_rest: usize = groups
-                .iter()
-                .filter(|g| g.1.is_none())
-                .map(|g| g.0.len())
-                .sum();
-            for (copies, fmax) in groups {
-                let nc = copies.len().max(1) as f64;
-                let per = match fmax {
-                    Some(f) => f / nc,
-                    None => {
-                        ms.fmax.ok_or_else(|| {
-                            GlossaError::Invalid(format!(
-                                "muscle {}: no fmax for the unit or its fibres",
-                                ms.unit
-                            ))
-                        })? / n_rest.max(1) as f64
-                    }
-                };
-                for pts in copies {
-                    units[u].push(Fibre {
-                        points: pts,
-                        fmax: per,
-                    });
-                }
-            }
+            units[u].extend(distribute_fmax(ms, groups)?);
         }
         // Posture points: tongue surface midline nodes at the given fan positions.
         let mut posture_points = [0usize; 12];

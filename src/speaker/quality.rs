@@ -5,20 +5,10 @@
 //! the columns ∂x/∂ξ, ∂x/∂η, ∂x/∂ζ. An element is usable by a FEM solver only if det J > 0
 //! everywhere; we sample the 8 corners and the 8 Gauss points of the 2×2×2 rule the solver uses.
 use crate::speaker::mesh::HexMesh;
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::Vector3;
 use serde::Serialize;
 
-/// Local coordinates of the 8 nodes, in [`HexMesh`] order.
-pub const CORNERS: [[f64; 3]; 8] = [
-    [-1.0, -1.0, -1.0],
-    [1.0, -1.0, -1.0],
-    [1.0, 1.0, -1.0],
-    [-1.0, 1.0, -1.0],
-    [-1.0, -1.0, 1.0],
-    [1.0, -1.0, 1.0],
-    [1.0, 1.0, 1.0],
-    [-1.0, 1.0, 1.0],
-];
+pub use crate::fem::hex8::{jacobian, CORNERS};
 
 /// Default near-inverted threshold on the scaled Jacobian. 0.2 means the worst corner has lost
 /// 80% of a right angle's "volume" (for a corner with two right angles, the third is ≈ 12°):
@@ -26,17 +16,6 @@ pub const CORNERS: [[f64; 3]; 8] = [
 /// compression a tongue undergoes, which stalls an implicit solver. Verdict's acceptable range
 /// for hexes starts at 0.5; 0.2 flags the ones that need attention first.
 pub const NEAR_INVERTED: f64 = 0.2;
-
-/// Jacobian matrix at local point `p` for the element's 8 corner positions.
-pub fn jacobian(x: &[Vector3<f64>; 8], p: [f64; 3]) -> Matrix3<f64> {
-    let mut j = Matrix3::zeros();
-    for (a, c) in CORNERS.iter().enumerate() {
-        let f = [1.0 + c[0] * p[0], 1.0 + c[1] * p[1], 1.0 + c[2] * p[2]];
-        let grad = Vector3::new(c[0] * f[1] * f[2], f[0] * c[1] * f[2], f[0] * f[1] * c[2]) / 8.0;
-        j += x[a] * grad.transpose();
-    }
-    j
-}
 
 /// Quality of one element.
 #[derive(Debug, Clone, PartialEq, Serialize)]

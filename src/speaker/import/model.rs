@@ -308,31 +308,7 @@ pub fn model_from_imported(t: &ImportedTongue, speaker: &Speaker) -> Result<Mode
             }
             groups.push((copies, fs.fmax));
         }
-        let n_rest: usize = groups
-            .iter()
-            .filter(|g| g.1.is_none())
-            .map(|g| g.0.len())
-            .sum();
-        for (copies, fmax) in groups {
-            let nc = copies.len().max(1) as f64;
-            let per = match fmax {
-                Some(f) => f / nc,
-                None => {
-                    ms.fmax.ok_or_else(|| {
-                        GlossaError::Invalid(format!(
-                            "muscle {}: no fmax for the unit or its fibres",
-                            ms.unit
-                        ))
-                    })? / n_rest.max(1) as f64
-                }
-            };
-            for pts in copies {
-                units[u].push(Fibre {
-                    points: pts,
-                    fmax: per,
-                });
-            }
-        }
+        units[u].extend(crate::model::distribute_fmax(ms, groups)?);
     }
 
     // Posture points: 11 dorsum nodes evenly by arc length, tip → root, then the incisor.
