@@ -4,6 +4,7 @@
 //! SI units inside (m, m², s, Pa, m³/s); centimetres only at the edges (CSV, CLI, JSON).
 //! Pipeline: [`AreaFunction`] → [`transfer_function`] → [`formants`] / [`synthesize`] → [`wav`].
 pub mod area;
+pub mod area3d;
 pub mod area_csv;
 pub mod bench;
 pub mod fft;

@@ -1,0 +1,188 @@
+//! The airway cross-section in one grid plane (thesis §2.5.2, Fig. 2.14): inside the vocal-tract
+//! wall, not occupied by the tongue or the jaw/teeth, integrated exactly over the lateral axis.
+//!
+//! Plane coordinates: `v` along the plane's midsagittal line toward the upper/posterior wall,
+//! `z` lateral. At each z the air is the chord from the upper wall (lowered by the palatal vault)
+//! down to the first solid: a tongue crossing or a floor (larynx, lower teeth, symphysis); a point
+//! of the wall inside the tongue (contact penetration) gives no air. Only air connected to the
+//! upper wall counts, so closed pockets under the tongue (sublingual space) are excluded.
+//! The chord length is piecewise linear in z between the z of the cut segments' end points (and
+//! quadratic under the vault), so a 2-point Gauss rule on those intervals is exact for
+//! polyhedral tongues and parabolic vaults; intervals are also split to ≤ 2 mm to bound the error
+//! where the vaulted wall passes a roof vertex or a chord closes.
+use super::geom::{line_segment, P2};
+use super::tongue::Seg;
+use super::walls::Walls;
+
+/// A grid plane: through `o` (z = 0) with unit normal `t` (the midline tangent) and in-plane
+/// direction `n` = `t` rotated +90°, toward the upper/posterior wall.
+#[derive(Debug, Clone, Copy)]
+pub struct Plane {
+    pub o: P2,
+    pub t: P2,
+    pub n: P2,
+}
+
+/// One cross-section's numbers (m, m²).
+#[derive(Debug, Clone, Copy)]
+pub struct CrossSection {
+    pub area: f64,
+    pub half_width: f64,
+    /// v of the upper wall and of the air's lower end on the midsagittal line.
+    pub wall_v: f64,
+    pub floor_v: f64,
+    /// The plane's line found no upper wall (area 0).
+    pub missed: bool,
+}
+
+const MAX_STEP: f64 = 0.002;
+const G: f64 = 0.288_675_134_594_812_9; // 1/(2√3): 2-point Gauss abscissa on [-1/2, 1/2]
+
+struct Ctx<'a> {
+    walls: &'a Walls,
+    plane: &'a Plane,
+    segs: &'a [Seg],
+    fixed: &'a [f64],
+    v0: f64,
+    k0: usize,
+}
+
+impl Ctx<'_> {
+    /// Upper wall at lateral z: the crossing with the (vault-lowered) wall nearest to the
+    /// midsagittal one, so the section follows the same wall piece laterally.
+    fn wall_v(&self, z: f64) -> f64 {
+        let w = self.walls;
+        if w.vault_depth == 0.0 || z == 0.0 {
+            return self.v0;
+        }
+        let dz = w.vault(z);
+        let mut best: Option<f64> = None;
+        for (j, s) in w.upper.windows(2).enumerate() {
+            let sh = if w.vaulted[j] {
+                P2::new(0.0, dz)
+            } else {
+                P2::zeros()
+            };
+            if let Some(v) = line_segment(&self.plane.o, &self.plane.n, &(s[0] - sh), &(s[1] - sh))
+            {
+                if best.is_none_or(|b| (v - self.v0).abs() < (b - self.v0).abs()) {
+                    best = Some(v);
+                }
+            }
+        }
+        best.unwrap_or_else(|| {
+            // Off the end of the wall piece: extend its segment as a straight line.
+            if !w.vaulted[self.k0] {
+                return self.v0;
+            }
+            let e = w.upper[self.k0 + 1] - w.upper[self.k0];
+            let mn = P2::new(-e.y, e.x);
+            let den = mn.dot(&self.plane.n);
+            if den.abs() < 1e-12 {
+                self.v0
+            } else {
+                self.v0 - dz * mn.y / den
+            }
+        })
+    }
+
+    /// The air chord at lateral z: (length ≥ 0, lower end v).
+    fn chord(&self, z: f64) -> (f64, f64) {
+        let vh = self.wall_v(z);
+        let mut lo = vh - self.walls.max_depth;
+        let mut above = 0u32;
+        for s in self.segs {
+            if (s.a[1] <= z) != (s.b[1] <= z) {
+                let v = s.a[0] + (z - s.a[1]) / (s.b[1] - s.a[1]) * (s.b[0] - s.a[0]);
+                if v >= vh {
+                    above += 1;
+                } else if v > lo {
+                    lo = v;
+                }
+            }
+        }
+        if above % 2 == 1 {
+            return (0.0, vh);
+        }
+        for &v in self.fixed {
+            if v < vh && v > lo {
+                lo = v;
+            }
+        }
+        ((vh - lo).max(0.0), lo)
+    }
+}
+
+/// The cross-section of the airway in `plane`; `segs` is the tongue's cut by the plane
+/// ([`super::tongue::TongueSurface::cut_plane`]); `zs` is scratch space.
+pub fn cross_section(
+    walls: &Walls,
+    plane: &Plane,
+    segs: &[Seg],
+    zs: &mut Vec<f64>,
+) -> CrossSection {
+    let mut hit: Option<(f64, usize)> = None;
+    for (j, s) in walls.upper.windows(2).enumerate() {
+        if let Some(v) = line_segment(&plane.o, &plane.n, &s[0], &s[1]) {
+            if v > 0.0 && hit.is_none_or(|(b, _)| v < b) {
+                hit = Some((v, j));
+            }
+        }
+    }
+    let Some((v0, k0)) = hit else {
+        return CrossSection {
+            area: 0.0,
+            half_width: 0.0,
+            wall_v: 0.0,
+            floor_v: 0.0,
+            missed: true,
+        };
+    };
+    let hw = walls.half_width[k0];
+    let mut fixed = Vec::new();
+    for f in &walls.floors {
+        super::geom::line_polyline(&plane.o, &plane.n, f, &mut fixed);
+    }
+    let ctx = Ctx {
+        walls,
+        plane,
+        segs,
+        fixed: &fixed,
+        v0,
+        k0,
+    };
+    zs.clear();
+    zs.push(-hw);
+    zs.push(hw);
+    let deep = v0 - 2.0 * walls.max_depth - walls.vault_depth;
+    for s in segs {
+        if s.a[0].max(s.b[0]) > deep {
+            for z in [s.a[1], s.b[1]] {
+                if z > -hw && z < hw {
+                    zs.push(z);
+                }
+            }
+        }
+    }
+    zs.sort_unstable_by(f64::total_cmp);
+    let mut area = 0.0;
+    for w in zs.windows(2) {
+        let span = w[1] - w[0];
+        if span <= 1e-12 {
+            continue;
+        }
+        let n = (span / MAX_STEP).ceil() as usize;
+        let h = span / n as f64;
+        for i in 0..n {
+            let c = w[0] + (i as f64 + 0.5) * h;
+            area += 0.5 * h * (ctx.chord(c - G * h).0 + ctx.chord(c + G * h).0);
+        }
+    }
+    CrossSection {
+        area,
+        half_width: hw,
+        wall_v: v0,
+        floor_v: ctx.chord(0.0).1,
+        missed: false,
+    }
+}

@@ -1,0 +1,109 @@
+//! The tongue's boundary as triangles (each boundary quad of the hex mesh split in two) and its
+//! cuts by planes: a grid plane gives segments in the plane's (v, z) coordinates, the
+//! midsagittal plane z = 0 gives the tongue contour in (x, y).
+use super::geom::P2;
+use crate::speaker::mesh::HexMesh;
+use nalgebra::Vector3;
+use std::collections::HashMap;
+
+/// Boundary triangles of a hex mesh (node indices into the mesh's nodes, which come first in
+/// `Simulator::positions()`). Orientation is irrelevant: cross-sections are classified by
+/// crossing parity, not by winding.
+#[derive(Debug, Clone)]
+pub struct TongueSurface {
+    pub triangles: Vec<[usize; 3]>,
+}
+
+/// A cut segment in plane coordinates: (v, z) pairs of both ends.
+#[derive(Debug, Clone, Copy)]
+pub struct Seg {
+    pub a: [f64; 2],
+    pub b: [f64; 2],
+}
+
+impl TongueSurface {
+    pub fn new(mesh: &HexMesh) -> TongueSurface {
+        const FACES: [[usize; 4]; 6] = [
+            [0, 1, 2, 3],
+            [4, 5, 6, 7],
+            [0, 1, 5, 4],
+            [1, 2, 6, 5],
+            [2, 3, 7, 6],
+            [3, 0, 4, 7],
+        ];
+        let mut count: HashMap<[usize; 4], (u32, [usize; 4])> = HashMap::new();
+        for h in &mesh.hexes {
+            for f in FACES {
+                let face = [h[f[0]], h[f[1]], h[f[2]], h[f[3]]];
+                let mut key = face;
+                key.sort_unstable();
+                count.entry(key).or_insert((0, face)).0 += 1;
+            }
+        }
+        let mut quads: Vec<[usize; 4]> = count
+            .into_values()
+            .filter(|(c, _)| *c == 1)
+            .map(|(_, f)| f)
+            .collect();
+        quads.sort_unstable(); // deterministic order
+        let triangles = quads
+            .iter()
+            .flat_map(|q| [[q[0], q[1], q[2]], [q[0], q[2], q[3]]])
+            .collect();
+        TongueSurface { triangles }
+    }
+
+    /// Cut by the plane through `o` (z = 0) with unit normal `t` (in xy): segments in
+    /// (v, z) = ((p − o)·n, p.z). A vertex exactly on the plane counts as on the positive side
+    /// (simulation of simplicity), so every cut polygon closes.
+    pub fn cut_plane(&self, x: &[Vector3<f64>], o: &P2, t: &P2, n: &P2, out: &mut Vec<Seg>) {
+        out.clear();
+        let d = |p: &Vector3<f64>| (p.x - o.x) * t.x + (p.y - o.y) * t.y;
+        let vz = |p: &Vector3<f64>| [(p.x - o.x) * n.x + (p.y - o.y) * n.y, p.z];
+        cut(&self.triangles, x, d, vz, out);
+    }
+
+    /// Cut by the midsagittal plane z = 0: segments in (x, y).
+    pub fn cut_midsagittal(&self, x: &[Vector3<f64>], out: &mut Vec<Seg>) {
+        out.clear();
+        cut(&self.triangles, x, |p| p.z, |p| [p.x, p.y], out);
+    }
+}
+
+fn cut(
+    tris: &[[usize; 3]],
+    x: &[Vector3<f64>],
+    d: impl Fn(&Vector3<f64>) -> f64,
+    coords: impl Fn(&Vector3<f64>) -> [f64; 2],
+    out: &mut Vec<Seg>,
+) {
+    for tri in tris {
+        let p = [&x[tri[0]], &x[tri[1]], &x[tri[2]]];
+        let s = [d(p[0]), d(p[1]), d(p[2])];
+        let pos = [s[0] >= 0.0, s[1] >= 0.0, s[2] >= 0.0];
+        if pos[0] == pos[1] && pos[1] == pos[2] {
+            continue;
+        }
+        let mut ends = [[0.0; 2]; 2];
+        let mut k = 0;
+        for (i, j) in [(0, 1), (1, 2), (2, 0)] {
+            if pos[i] != pos[j] && k < 2 {
+                let f = s[i] / (s[i] - s[j]);
+                let q = p[i] + (p[j] - p[i]) * f;
+                ends[k] = coords(&q);
+                k += 1;
+            }
+        }
+        out.push(Seg {
+            a: ends[0],
+            b: ends[1],
+        });
+    }
+}
+
+/// The midsagittal tongue contour as 2D segments (for the midline's guide rays).
+pub fn contour_points(segs: &[Seg]) -> Vec<(P2, P2)> {
+    segs.iter()
+        .map(|s| (P2::new(s.a[0], s.a[1]), P2::new(s.b[0], s.b[1])))
+        .collect()
+}
