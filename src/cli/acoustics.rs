@@ -1,9 +1,18 @@
-//! `glossa acoustics`: formants, bandwidths and vowel audio from an area-function CSV.
+//! `glossa acoustics`: formants, bandwidths and vowel audio from an area-function CSV, or from
+//! the 3D model's own area function at the equilibrium of an activation pattern (`--act`).
 use crate::acoustics::{
-    formants, read_area_csv, synth::SynthParams, synthesize, wav::write_wav, AreaFunction,
-    LipTable, TractOptions,
+    area3d::{neutral_lips, Extractor, TractAreas},
+    formants, read_area_csv,
+    synth::SynthParams,
+    synthesize,
+    wav::write_wav,
+    LipTable, LipTube, TractOptions,
 };
 use crate::error::{GlossaError, Result};
+use crate::model::Model;
+use crate::muscle::units::parse_activations;
+use crate::sim::Simulator;
+use crate::system::build::{ContactPair, EffectOptions};
 use clap::Args;
 use std::path::PathBuf;
 
@@ -13,6 +22,13 @@ Examples:
   glossa acoustics --area-function tract.csv --json
   glossa acoustics --area-function tract.csv --wav a.wav --f0 110 --duration 0.8 --rate 44100
   glossa acoustics --area-function model_a.csv --lips a      # append the /a/ lip tube
+  glossa acoustics --act GGp=0.6,MH=0.3 --lips i --area-csv model_i.csv
+  glossa acoustics --act GGp=0 --json                          # the model at rest
+
+--act computes the model's static equilibrium for the pattern (contact on, level --level),
+extracts its area function glottis -> incisors (76 grid planes, thesis Fig. 2.13) and appends a
+lip tube: --lips VOWEL, else the neutral tube (mean of the a/e/i tubes of data/lips.toml,
+spread lips); --area-csv writes the extracted sections without the lip tube.
 
 The CSV has rows `length_cm,area_cm2` ordered from the glottis to the lips; a header line and
 `#` comments are allowed; areas below 0.01 cm² are floored.
@@ -27,10 +43,25 @@ of each section and areas are those used (after flooring, lip tube included).";
 #[derive(Debug, Args)]
 #[command(after_help = EXAMPLES)]
 pub struct AcousticsArgs {
-    // A later `--target a|i|u|e|o|FILE.csv` may make this optional (group with it then).
+    // A later `--target a|i|u|e|o|FILE.csv` joins this group of sources.
     /// Area function CSV (`length_cm,area_cm2`, glottis first).
-    #[arg(long, value_name = "FILE.csv")]
-    pub area_function: PathBuf,
+    #[arg(
+        long,
+        value_name = "FILE.csv",
+        required_unless_present = "act",
+        conflicts_with = "act"
+    )]
+    pub area_function: Option<PathBuf>,
+    /// Activation pattern `UNIT=V,...` (e.g. GGp=0.6,MH=0.3): the model's static equilibrium
+    /// with contact, then its own area function and lip tube.
+    #[arg(long, value_name = "UNIT=V,...")]
+    pub act: Option<String>,
+    /// Mesh level of the model for --act.
+    #[arg(long, default_value_t = 1, value_name = "N")]
+    pub level: u32,
+    /// With --act: write the extracted area function (no lip tube) as `length_cm,area_cm2`.
+    #[arg(long, value_name = "OUT.csv")]
+    pub area_csv: Option<PathBuf>,
     /// No wall, viscous or thermal losses (radiation stays unless --no-radiation).
     #[arg(long)]
     pub lossless: bool,
@@ -40,8 +71,8 @@ pub struct AcousticsArgs {
     /// Print one JSON object instead of the table.
     #[arg(long)]
     pub json: bool,
-    /// Append the lip tube of this vowel (a i u e o) from data/lips.toml; for area functions
-    /// that stop at the incisors, as the 3D model's do.
+    /// Append the lip tube of this vowel (a i u e o, or `neutral`) from data/lips.toml; for area
+    /// functions that stop at the incisors, as the 3D model's do (--act: default neutral).
     #[arg(long, value_name = "VOWEL")]
     pub lips: Option<String>,
     /// Write a synthesized vowel (16-bit mono WAV, peak −0.9 dBFS).
@@ -65,9 +96,48 @@ pub fn run(args: &AcousticsArgs) -> Result<()> {
             args.rate
         )));
     }
-    let mut af: AreaFunction = read_area_csv(&args.area_function)?;
-    if let Some(v) = &args.lips {
-        af = af.with_lips(&LipTable::builtin()?.get(v)?, 0.5)?;
+    if args.area_csv.is_some() && args.act.is_none() {
+        return Err(GlossaError::Invalid(
+            "--area-csv writes the model's area function: use it with --act".into(),
+        ));
+    }
+    let table = LipTable::builtin()?;
+    let lip_of = |v: &str| -> Result<LipTube> {
+        if v == "neutral" {
+            neutral_lips(&table)
+        } else {
+            table.get(v)
+        }
+    };
+    let (mut af, source, model) = match (&args.area_function, &args.act) {
+        (Some(path), _) => (read_area_csv(path)?, path.display().to_string(), None),
+        (None, Some(spec)) => {
+            let (tract, solver) = model_tract(spec, args.level)?;
+            if let Some(out) = &args.area_csv {
+                std::fs::write(out, tract.to_csv()).map_err(|e| {
+                    GlossaError::Invalid(format!("--area-csv {}: {e}", out.display()))
+                })?;
+            }
+            (
+                tract.area_function()?,
+                format!("model level {} at --act {spec}", args.level),
+                Some((tract, solver)),
+            )
+        }
+        (None, None) => {
+            return Err(GlossaError::Invalid(
+                "give --area-function FILE.csv or --act UNIT=V,...".into(),
+            ))
+        }
+    };
+    let lip_name = match (&args.lips, &model) {
+        (Some(v), _) => Some(v.as_str()),
+        (None, Some(_)) => Some("neutral"),
+        (None, None) => None,
+    };
+    let lip = lip_name.map(lip_of).transpose()?;
+    if let Some(l) = &lip {
+        af = af.with_lips(l, 0.5)?;
     }
     let opts = TractOptions {
         radiation: !args.no_radiation,
@@ -88,11 +158,19 @@ pub fn run(args: &AcousticsArgs) -> Result<()> {
         write_wav(path, &synthesize(&af, &opts, &p)?, args.rate)?;
     }
     if args.json {
-        let v = serde_json::json!({
+        let mut v = serde_json::json!({
             "formants_hz": fm.iter().map(|f| f.freq_hz).collect::<Vec<_>>(),
             "bandwidths_hz": fm.iter().map(|f| f.bandwidth_hz).collect::<Vec<_>>(),
             "area_function": af.profile_cm(),
         });
+        if let Some((tract, solver)) = &model {
+            v["model"] = serde_json::json!({
+                "tract_length_cm": tract.length_cm(),
+                "sections": tract.planes.len(),
+                "lips": lip.map(|l| serde_json::json!({"vowel": lip_name, "area_cm2": l.area_cm2, "length_cm": l.length_cm})),
+                "equilibrium": solver,
+            });
+        }
         println!("{v}");
         return Ok(());
     }
@@ -103,11 +181,21 @@ pub fn run(args: &AcousticsArgs) -> Result<()> {
         (true, true) => "lossless tube, ideal open end",
     };
     println!(
-        "{}: {} sections, {:.2} cm; {mode}",
-        args.area_function.display(),
+        "{source}: {} sections, {:.2} cm; {mode}",
         af.sections.len(),
         af.length_m() * 100.0
     );
+    if let (Some((tract, _)), Some(l)) = (&model, &lip) {
+        println!(
+            "model tract glottis -> incisors {:.2} cm in {} sections, narrowest {:.2} cm²; lip tube {} ({:.2} cm², {:.2} cm)",
+            tract.length_cm(),
+            tract.planes.len(),
+            tract.sections_cm().iter().map(|s| s.1).fold(f64::INFINITY, f64::min),
+            lip_name.unwrap_or("neutral"),
+            l.area_cm2,
+            l.length_cm
+        );
+    }
     println!("formant  frequency_Hz  bandwidth_Hz");
     for (i, f) in fm.iter().enumerate() {
         println!(
@@ -130,4 +218,23 @@ pub fn run(args: &AcousticsArgs) -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// The model's static equilibrium for `spec` (contact on, from rest) and its area function.
+fn model_tract(spec: &str, level: u32) -> Result<(TractAreas, serde_json::Value)> {
+    let act = parse_activations(spec).map_err(|m| GlossaError::Invalid(format!("--act: {m}")))?;
+    let opts = EffectOptions {
+        contact: ContactPair::ALL.to_vec(),
+        ..Default::default()
+    };
+    let mut sim = Simulator::new(Model::default_model(level)?, &opts);
+    let st = sim.equilibrate(&act, 0.0)?;
+    let tract = Extractor::new(&sim.model).extract_sim(&sim)?;
+    let solver = serde_json::json!({
+        "converged": st.converged,
+        "iterations": st.iterations,
+        "residual": st.residual,
+        "jaw_angle_deg": sim.jaw_angle_deg(),
+    });
+    Ok((tract, solver))
 }
