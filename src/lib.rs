@@ -9,6 +9,7 @@ pub mod acoustics;
 pub mod body;
 pub mod cli;
 pub mod contact;
+pub mod control;
 pub mod effect;
 pub mod error;
 pub mod fem;

@@ -8,6 +8,7 @@ pub mod corpus;
 pub mod mesh;
 pub mod muscles;
 pub mod pca;
+pub mod reach;
 pub mod run;
 pub mod simulate;
 pub mod tui;
@@ -43,6 +44,8 @@ pub enum Command {
     Corpus(corpus::CorpusArgs),
     /// PCA of a corpus, muscle-function fits and workspaces (thesis §4.1, §4.2.2): posture model.
     Pca(pca::PcaArgs),
+    /// Reach a 12-point posture target by feedback error learning (thesis Fig. 4.4) or a QP inverse.
+    Reach(reach::ReachArgs),
 }
 
 pub fn main() -> ExitCode {
@@ -57,6 +60,7 @@ pub fn main() -> ExitCode {
         Command::Run(a) => run::run(a),
         Command::Corpus(a) => corpus::run(a),
         Command::Pca(a) => pca::run(a),
+        Command::Reach(a) => reach::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

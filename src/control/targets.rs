@@ -1,0 +1,103 @@
+//! Posture targets for the controllers: 12-point CSV files (`x_cm,y_cm`, 11 tongue points tip →
+//! root, then the lower incisor — the posture of thesis §3.5 that Eq. 4.5 compares) and the five
+//! Japanese vowel targets of `data/targets/` (derived, see `data/targets/README.md`).
+use crate::error::{GlossaError, Result};
+use crate::posture::{Posture, N_POINTS};
+use std::path::{Path, PathBuf};
+
+/// The vowels shipped in `data/targets/`.
+pub const VOWELS: [&str; 5] = ["a", "i", "u", "e", "o"];
+
+/// Parse a target CSV. One optional header line (a first line whose fields are not numbers),
+/// blank lines and `#` comments are skipped; every other line must be exactly two finite
+/// numbers. Errors name `file:line`, so a bad row is found at once.
+pub fn parse_target_csv(text: &str, file: &str) -> Result<Posture> {
+    let mut pts: Vec<[f64; 2]> = Vec::with_capacity(N_POINTS);
+    let mut seen_data = false;
+    for (i, raw) in text.lines().enumerate() {
+        let lineno = i + 1;
+        let line = raw.trim();
+        if line.is_empty() || line.starts_with('#') {
+            continue;
+        }
+        let fields: Vec<&str> = line.split(',').map(str::trim).collect();
+        let nums: Vec<Option<f64>> = fields.iter().map(|f| f.parse::<f64>().ok()).collect();
+        if !seen_data && nums.iter().all(Option::is_none) {
+            // A header line (e.g. `x_cm,y_cm`): allowed once, before the data.
+            seen_data = true;
+            continue;
+        }
+        seen_data = true;
+        if fields.len() != 2 {
+            return Err(GlossaError::Input {
+                file: file.into(),
+                line: lineno,
+                msg: format!("expected 2 fields x_cm,y_cm, found {}", fields.len()),
+            });
+        }
+        let mut p = [0.0; 2];
+        for k in 0..2 {
+            match nums[k] {
+                Some(v) if v.is_finite() => p[k] = v,
+                _ => {
+                    return Err(GlossaError::Input {
+                        file: file.into(),
+                        line: lineno,
+                        msg: format!("'{}' is not a finite number", fields[k]),
+                    })
+                }
+            }
+        }
+        if pts.len() == N_POINTS {
+            return Err(GlossaError::Input {
+                file: file.into(),
+                line: lineno,
+                msg: format!("more than {N_POINTS} points (11 tongue points + incisor)"),
+            });
+        }
+        pts.push(p);
+    }
+    if pts.len() != N_POINTS {
+        return Err(GlossaError::Invalid(format!(
+            "{file}: {} points, expected {N_POINTS} (11 tongue points tip to root, then the incisor)",
+            pts.len()
+        )));
+    }
+    Ok(Posture(std::array::from_fn(|i| pts[i])))
+}
+
+/// Write a posture as a target CSV (header + 12 rows, shortest round-trip floats).
+pub fn target_csv(p: &Posture) -> String {
+    let mut s = String::from("x_cm,y_cm\n");
+    for q in &p.0 {
+        s.push_str(&format!("{:?},{:?}\n", q[0], q[1]));
+    }
+    s
+}
+
+/// Directory of the shipped vowel targets: `data/targets` under the working directory if it
+/// exists, else the one of the source tree this binary was built from.
+pub fn targets_dir() -> PathBuf {
+    let local = PathBuf::from("data/targets");
+    if local.is_dir() {
+        local
+    } else {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("data/targets")
+    }
+}
+
+/// `a|i|u|e|o` → the shipped vowel target; anything else is a CSV path.
+pub fn load_target(spec: &str) -> Result<Posture> {
+    let path = if VOWELS.contains(&spec) {
+        targets_dir().join(format!("{spec}.csv"))
+    } else {
+        PathBuf::from(spec)
+    };
+    let text = std::fs::read_to_string(&path).map_err(|e| {
+        GlossaError::Invalid(format!(
+            "target {}: {e} (give a 12-row x_cm,y_cm CSV or one of a i u e o)",
+            path.display()
+        ))
+    })?;
+    parse_target_csv(&text, &path.display().to_string())
+}

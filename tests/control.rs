@@ -1,0 +1,258 @@
+//! Controllers of issue 5 on the default speaker: the feedback loop reaches a held-out pattern's
+//! posture, D never increases over accepted iterations, an unreachable target ends cleanly, the
+//! target CSV parser, and the QP step's bounds. A small posture model (1200-record corpus) is
+//! built once per test binary and cached under CARGO_TARGET_TMPDIR.
+use glossa::cli::reach::{parse_muscles, parse_perturb, reach_simulator};
+use glossa::control::feedback::{self, FeedbackOptions};
+use glossa::control::qp::{self, box_qp, QpOptions};
+use glossa::control::targets::parse_target_csv;
+use glossa::control::{settle, ReachOptions, StopReason};
+use glossa::muscle::units::{parse_activations, N_UNITS};
+use glossa::posture::corpus::solve_record;
+use glossa::posture::fits::{coords6, fit_all, rest_equilibrium, Workers};
+use glossa::posture::model_file::{PostureModel, Provenance, Tag, MODEL_FORMAT, MODEL_VERSION};
+use glossa::posture::pca::Pca;
+use glossa::posture::workspace::build_all;
+use glossa::posture::Posture;
+use glossa::sim::Simulator;
+use std::path::PathBuf;
+use std::sync::OnceLock;
+
+const N_CORPUS: u64 = 1200;
+
+fn tag() -> Tag {
+    Tag {
+        speaker: "default-adult-male".into(),
+        level: 1,
+        material: "neo-hookean".into(),
+    }
+}
+
+fn build_model() -> PostureModel {
+    let w = Workers::new(1, 2).unwrap();
+    let idx: Vec<u64> = (0..N_CORPUS).collect();
+    let recs = w.map(&idx, |sim, &i| solve_record(sim, 7, i));
+    let data: Vec<[f64; 24]> = recs
+        .iter()
+        .filter(|r| r.status.converged())
+        .map(|r| r.pos)
+        .collect();
+    let pca = Pca::fit(&data).unwrap();
+    let err = pca.reconstruction_error(&data, 6);
+    let (rest_posture, rest_coords) = {
+        let mut sim = w.sim();
+        rest_equilibrium(&mut sim).unwrap();
+        (sim.posture(), coords6(&pca, &sim))
+    };
+    let fits = fit_all(&w, &pca).unwrap();
+    let workspaces = build_all(&w, &pca, &fits).unwrap();
+    PostureModel {
+        format: MODEL_FORMAT.into(),
+        version: MODEL_VERSION,
+        tag: tag(),
+        provenance: Provenance {
+            corpus_seed: 7,
+            corpus_records: N_CORPUS,
+            postures_used: data.len() as u64,
+            reconstruction_error_cm: err,
+        },
+        pca,
+        rest_posture,
+        rest_coords,
+        fits,
+        workspaces,
+    }
+}
+
+/// The shared small posture model (built once, cached on disk across runs).
+fn model() -> &'static PostureModel {
+    static M: OnceLock<PostureModel> = OnceLock::new();
+    M.get_or_init(|| {
+        let path = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("control-model-n1200.json");
+        let mut sim = reach_simulator([true; N_UNITS], None).unwrap();
+        settle(&mut sim, &[0.0; N_UNITS], &[0.0; N_UNITS]).unwrap();
+        if let Ok(m) = PostureModel::load(&path, &tag()) {
+            if m.check_rest(&sim.posture(), 1e-3).is_ok() {
+                return m;
+            }
+        }
+        let m = build_model();
+        m.save(&path).unwrap();
+        m
+    })
+}
+
+/// A simulator at its rest equilibrium.
+fn at_rest(units: [bool; N_UNITS]) -> Simulator {
+    let mut sim = reach_simulator(units, None).unwrap();
+    settle(&mut sim, &[0.0; N_UNITS], &[0.0; N_UNITS]).unwrap();
+    sim
+}
+
+/// Posture of a pattern the corpus (seed 7) does not contain, solved from rest.
+fn held_out_posture(spec: &str) -> Posture {
+    let mut sim = at_rest([true; N_UNITS]);
+    let a = parse_activations(spec).unwrap();
+    settle(&mut sim, &[0.0; N_UNITS], &a).unwrap()
+}
+
+#[test]
+fn feedback_reaches_a_reachable_target_monotonically() {
+    let pm = model();
+    let target = held_out_posture("GGp=0.3,SG=0.1,JO=0.15,Tm=0.2,MH=0.1,Vp=0.1");
+    let mut sim = at_rest([true; N_UNITS]);
+    let d0 = sim.posture().distance(&target);
+    let r = feedback::reach(
+        &mut sim,
+        pm,
+        &target,
+        &[0.0; N_UNITS],
+        &FeedbackOptions::default(),
+    )
+    .unwrap();
+    eprintln!(
+        "D {d0:.4} -> {:.4} in {} iterations ({:?})",
+        r.distance_cm, r.iterations, r.stop_reason
+    );
+    assert!(r.distance_cm < 0.05, "D = {}", r.distance_cm);
+    assert_eq!(r.stop_reason, StopReason::Threshold);
+    let acc: Vec<f64> = r
+        .history
+        .iter()
+        .filter(|h| h.accepted)
+        .map(|h| h.distance_cm)
+        .collect();
+    assert!(acc.windows(2).all(|w| w[1] <= w[0]), "{acc:?}");
+    assert!(r.activations.iter().all(|a| (0.0..=1.0).contains(a)));
+    // The posture reported is the simulator's.
+    assert!(sim.posture().distance(&r.posture) < 1e-9);
+}
+
+#[test]
+fn unreachable_target_ends_cleanly_with_best_distance() {
+    let pm = model();
+    let mut sim = at_rest([true; N_UNITS]);
+    let rest = sim.posture();
+    // The tip 3 cm further forward than it is, beyond the incisor.
+    let fwd = (rest.0[11][0] - rest.0[10][0]).signum();
+    let mut target = rest;
+    target.0[0][0] += 3.0 * fwd;
+    let d0 = rest.distance(&target);
+    let opts = FeedbackOptions {
+        reach: ReachOptions {
+            max_iterations: 120,
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let r = feedback::reach(&mut sim, pm, &target, &[0.0; N_UNITS], &opts).unwrap();
+    eprintln!(
+        "unreachable: D {d0:.4} -> {:.4}, {:?}",
+        r.distance_cm, r.stop_reason
+    );
+    assert_ne!(r.stop_reason, StopReason::Threshold);
+    assert!(r.iterations <= 120);
+    assert!(r.distance_cm.is_finite() && r.distance_cm <= d0);
+    let best = r
+        .history
+        .iter()
+        .filter(|h| h.distance_cm >= 0.0)
+        .map(|h| h.distance_cm)
+        .fold(f64::INFINITY, f64::min);
+    assert_eq!(best, r.distance_cm, "the result is the best D seen");
+}
+
+#[test]
+fn qp_reaches_the_same_target_within_bounds() {
+    let target = held_out_posture("GGp=0.3,SG=0.1,JO=0.15,Tm=0.2,MH=0.1,Vp=0.1");
+    let mut sim = at_rest([true; N_UNITS]);
+    let r = qp::reach(&mut sim, &target, &[0.0; N_UNITS], &QpOptions::default()).unwrap();
+    eprintln!(
+        "qp: D {:.4} in {} iterations ({:?})",
+        r.distance_cm, r.iterations, r.stop_reason
+    );
+    assert!(r.distance_cm < 0.05);
+    for h in &r.history {
+        assert!(h.activations.iter().all(|a| (0.0..=1.0).contains(a)));
+    }
+}
+
+#[test]
+fn box_qp_respects_bounds_and_is_optimal() {
+    let mut s = glossa::posture::corpus::SplitMix64(3);
+    let n = 18;
+    for _ in 0..20 {
+        // H = AᵀA + 1e-4 I (rank-deficient A: 24×18 but with repeated columns).
+        let a: Vec<Vec<f64>> = (0..24)
+            .map(|_| (0..n).map(|_| s.f64() - 0.5).collect())
+            .collect();
+        let h: Vec<Vec<f64>> = (0..n)
+            .map(|i| {
+                (0..n)
+                    .map(|j| {
+                        (0..24).map(|k| a[k][i] * a[k][j]).sum::<f64>()
+                            + 1e-4 * (i == j) as u8 as f64
+                    })
+                    .collect()
+            })
+            .collect();
+        let g: Vec<f64> = (0..n).map(|_| 4.0 * (s.f64() - 0.5)).collect();
+        let lo: Vec<f64> = (0..n).map(|_| -s.f64() * 0.3).collect();
+        let hi: Vec<f64> = (0..n).map(|_| s.f64() * 0.3).collect();
+        let x = box_qp(&h, &g, &lo, &hi, 5000);
+        for i in 0..n {
+            assert!(x[i] >= lo[i] && x[i] <= hi[i]);
+            // KKT: gradient ≥ 0 at the lower bound, ≤ 0 at the upper, ≈ 0 inside.
+            let gr = g[i] + (0..n).map(|j| h[i][j] * x[j]).sum::<f64>();
+            if x[i] <= lo[i] + 1e-12 {
+                assert!(gr > -1e-6, "{gr}");
+            } else if x[i] >= hi[i] - 1e-12 {
+                assert!(gr < 1e-6, "{gr}");
+            } else {
+                assert!(gr.abs() < 1e-6, "{gr}");
+            }
+        }
+    }
+}
+
+#[test]
+fn target_csv_parser() {
+    let rows: String = (0..12).map(|i| format!("{}.5,{}\n", i, -i)).collect();
+    let p = parse_target_csv(&format!("x_cm,y_cm\n{rows}"), "t.csv").unwrap();
+    assert_eq!(p.0[3], [3.5, -3.0]);
+    assert_eq!(parse_target_csv(&rows, "t.csv").unwrap(), p);
+    let bad = rows.replacen("2.5,-2", "2.5,abc", 1);
+    let e = parse_target_csv(&format!("x_cm,y_cm\n{bad}"), "t.csv")
+        .unwrap_err()
+        .to_string();
+    assert!(e.starts_with("t.csv:4:"), "{e}");
+    let e = parse_target_csv("1,2,3\n", "t.csv")
+        .unwrap_err()
+        .to_string();
+    assert!(e.starts_with("t.csv:1:"), "{e}");
+    let rows11: String = rows.lines().take(11).map(|l| format!("{l}\n")).collect();
+    let e = parse_target_csv(&rows11, "t.csv").unwrap_err().to_string();
+    assert!(e.contains("11 points"), "{e}");
+    let e = parse_target_csv(&format!("{rows}1,1\n"), "t.csv")
+        .unwrap_err()
+        .to_string();
+    assert!(e.starts_with("t.csv:13:"), "{e}");
+    let e = parse_target_csv(&rows.replacen("0.5,0", "NaN,0", 1), "t.csv")
+        .unwrap_err()
+        .to_string();
+    assert!(e.starts_with("t.csv:1:"), "{e}");
+}
+
+#[test]
+fn cli_option_parsers() {
+    assert_eq!(parse_muscles("all").unwrap(), [true; N_UNITS]);
+    let e = parse_muscles("extrinsic").unwrap();
+    assert_eq!(e.iter().filter(|&&x| x).count(), 9);
+    let m = parse_muscles("-SG,-HG").unwrap();
+    assert!(!m[3] && !m[4] && m[0]);
+    assert!(parse_muscles("-SG,HG").is_err());
+    assert!(parse_muscles("XX").is_err());
+    assert_eq!(parse_perturb("jaw:0,-5,0").unwrap().y, -5.0);
+    assert!(parse_perturb("hyoid:0,1,0").is_err());
+    assert!(parse_perturb("jaw:0,1").is_err());
+}
