@@ -2,13 +2,15 @@
 //!   cargo test --release --test control_experiments -- --ignored --nocapture --test-threads 1
 //! They need the default posture model `target/posture/default-level1.json`
 //! (`glossa corpus --out runs/c2k --n 2000 && glossa pca --corpus runs/c2k`).
+// Index loops over the 18 units mirror the thesis's per-unit tables.
+#![allow(clippy::needless_range_loop)]
 use glossa::cli::reach::{load_model, reach_simulator};
 use glossa::control::feedback::{self, FeedbackOptions};
 use glossa::control::qp::{self, QpOptions};
 use glossa::control::targets::{load_target, VOWELS};
 use glossa::control::{settle, ReachOptions, ReachResult};
 use glossa::muscle::units::{N_UNITS, UNIT_NAMES};
-use glossa::posture::corpus::{sample_activation, SplitMix64};
+use glossa::posture::corpus::SplitMix64;
 use glossa::posture::model_file::PostureModel;
 use glossa::posture::Posture;
 use nalgebra::Vector3;
@@ -33,6 +35,7 @@ fn run(
     units: [bool; N_UNITS],
     force: Option<Vector3<f64>>,
     start: Option<&[f64; N_UNITS]>,
+    threshold: f64,
 ) -> (ReachResult, f64) {
     let t0 = Instant::now();
     let mut sim = reach_simulator(units, force).unwrap();
@@ -44,6 +47,7 @@ fn run(
     }
     let ro = ReachOptions {
         enabled: units,
+        threshold,
         ..Default::default()
     };
     let r = match ctl {
@@ -100,7 +104,7 @@ fn vowels_from_rest() {
         println!("\n{name}\n| vowel | D (cm) | iterations | solves | wall (ms) | stop |\n|---|---|---|---|---|---|");
         for v in VOWELS {
             let t = load_target(v).unwrap();
-            let (r, ms) = run(&pm, &t, ctl, [true; N_UNITS], None, None);
+            let (r, ms) = run(&pm, &t, ctl, [true; N_UNITS], None, None, 0.05);
             row(&format!("/{v}/"), &r, ms);
         }
     }
@@ -110,26 +114,38 @@ fn vowels_from_rest() {
 #[ignore]
 fn random_and_noisy_targets() {
     let pm = pm();
-    println!("\nrandom held-out patterns (corpus sampler, seed 4242)\n| target | D (cm) | iterations | solves | wall (ms) | stop | qp D | qp its | qp ms |\n|---|---|---|---|---|---|---|---|---|");
+    println!("\nrandom held-out patterns (3-5 units, a ~ U[0.05, 0.5], SplitMix64 seed 4242; D from rest > 0.15 cm)\n| target | D rest | feedback D | its | solves | ms | stop | qp D | qp its | qp ms |\n|---|---|---|---|---|---|---|---|---|---|");
     let mut ds = Vec::new();
+    let mut rng = SplitMix64(4242);
     let mut k = 0;
-    let mut idx = 1;
     while k < 8 {
-        let a = sample_activation(4242, idx);
-        idx += 1;
+        let mut a = [0.0; N_UNITS];
+        let n = 3 + rng.below(3);
+        for _ in 0..n {
+            a[rng.below(N_UNITS)] = 0.05 + 0.45 * rng.f64();
+        }
         let mut sim = reach_simulator([true; N_UNITS], None).unwrap();
         let zero = [0.0; N_UNITS];
         settle(&mut sim, &zero, &zero).unwrap();
         let Ok(t) = settle(&mut sim, &zero, &a) else {
             continue;
         };
+        let d_rest = t.distance(&pm.rest_posture);
+        if d_rest < 0.15 {
+            continue;
+        }
         k += 1;
-        let (r, ms) = run(&pm, &t, Ctl::Feedback, [true; N_UNITS], None, None);
-        let (q, qms) = run(&pm, &t, Ctl::Qp, [true; N_UNITS], None, None);
+        let (r, ms) = run(&pm, &t, Ctl::Feedback, [true; N_UNITS], None, None, 0.05);
+        let (q, qms) = run(&pm, &t, Ctl::Qp, [true; N_UNITS], None, None, 0.05);
         ds.push(r.distance_cm);
+        let pat: Vec<String> = (0..N_UNITS)
+            .filter(|&u| a[u] > 0.0)
+            .map(|u| format!("{} {:.2}", UNIT_NAMES[u], a[u]))
+            .collect();
         println!(
-            "| #{idx} (D rest {:.3}) | {:.4} | {} | {} | {:.0} | {} | {:.4} | {} | {:.0} |",
-            t.distance(&pm.rest_posture),
+            "| {} | {:.3} | {:.4} | {} | {} | {:.0} | {} | {:.4} | {} | {:.0} |",
+            pat.join(", "),
+            d_rest,
             r.distance_cm,
             r.iterations,
             r.solves,
@@ -143,7 +159,7 @@ fn random_and_noisy_targets() {
     ds.sort_by(f64::total_cmp);
     println!("median D (feedback) {:.4}", (ds[3] + ds[4]) / 2.0);
 
-    println!("\nnoisy vowel targets (sigma 0.05 cm per coordinate, SplitMix64 seed 5)\n| vowel | D(noisy, clean) | feedback D | its | ms | qp D (TH 0.001) | qp its |\n|---|---|---|---|---|---|---|");
+    println!("\nnoisy vowel targets (sigma 0.05 cm per coordinate, SplitMix64 seed 5)\n| vowel | D(noisy, clean) | feedback D (TH 0.001) | its | ms | qp D (TH 0.001) | qp its |\n|---|---|---|---|---|---|---|");
     let mut rng = SplitMix64(5);
     for v in VOWELS {
         let clean = load_target(v).unwrap();
@@ -152,7 +168,7 @@ fn random_and_noisy_targets() {
             p[0] += 0.05 * gauss(&mut rng);
             p[1] += 0.05 * gauss(&mut rng);
         }
-        let (r, ms) = run(&pm, &t, Ctl::Feedback, [true; N_UNITS], None, None);
+        let (r, ms) = run(&pm, &t, Ctl::Feedback, [true; N_UNITS], None, None, 0.001);
         // Best reachable D estimated by the QP run to convergence.
         let t0 = Instant::now();
         let mut sim = reach_simulator([true; N_UNITS], None).unwrap();
@@ -190,12 +206,12 @@ fn extrinsic_only() {
     let pm = pm();
     let ext: [bool; N_UNITS] =
         std::array::from_fn(|u| glossa::muscle::units::EXTRINSIC.contains(&UNIT_NAMES[u]));
-    println!("\n| vowel | all: D | its | ext: D | its | ms | stop | ext qp: D |\n|---|---|---|---|---|---|---|---|");
+    println!("\n| vowel (TH 0.01) | all: D | its | ext: D | its | ms | stop | ext qp: D |\n|---|---|---|---|---|---|---|---|");
     for v in VOWELS {
         let t = load_target(v).unwrap();
-        let (a, _) = run(&pm, &t, Ctl::Feedback, [true; N_UNITS], None, None);
-        let (e, ms) = run(&pm, &t, Ctl::Feedback, ext, None, None);
-        let (q, _) = run(&pm, &t, Ctl::Qp, ext, None, None);
+        let (a, _) = run(&pm, &t, Ctl::Feedback, [true; N_UNITS], None, None, 0.01);
+        let (e, ms) = run(&pm, &t, Ctl::Feedback, ext, None, None, 0.01);
+        let (q, _) = run(&pm, &t, Ctl::Qp, ext, None, None, 0.01);
         println!(
             "| /{v}/ | {:.4} | {} | {:.4} | {} | {:.0} | {} | {:.4} |",
             a.distance_cm,
@@ -216,7 +232,7 @@ fn jaw_perturbation() {
     let f = Vector3::new(0.0, -5.0, 0.0);
     for v in ["i", "o"] {
         let t = load_target(v).unwrap();
-        let (r0, _) = run(&pm, &t, Ctl::Feedback, [true; N_UNITS], None, None);
+        let (r0, _) = run(&pm, &t, Ctl::Feedback, [true; N_UNITS], None, None, 0.05);
         // The same pattern with the force on (from the unperturbed equilibrium).
         let mut sim = reach_simulator([true; N_UNITS], Some(f)).unwrap();
         let zero = [0.0; N_UNITS];
@@ -230,6 +246,7 @@ fn jaw_perturbation() {
             [true; N_UNITS],
             Some(f),
             Some(&r0.activations),
+            0.05,
         );
         let (q2, qms) = run(
             &pm,
@@ -238,6 +255,7 @@ fn jaw_perturbation() {
             [true; N_UNITS],
             Some(f),
             Some(&r0.activations),
+            0.05,
         );
         println!(
             "\n/{v}/: D before {:.4}, with 5 N {:.4}, re-adapted (feedback) {:.4} in {} its {:.0} ms [{}]; qp {:.4} in {} its {:.0} ms",
@@ -274,7 +292,7 @@ fn muscle_loss() {
         let ds: Vec<String> = targets
             .iter()
             .map(|t| {
-                let (r, _) = run(&pm, t, Ctl::Feedback, m, None, None);
+                let (r, _) = run(&pm, t, Ctl::Feedback, m, None, None, 0.05);
                 format!("{:.4}", r.distance_cm)
             })
             .collect();

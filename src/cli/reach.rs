@@ -170,7 +170,7 @@ pub fn run(args: &ReachArgs) -> Result<()> {
     let mut sim = reach_simulator(enabled, force)?;
     let zero = [0.0; N_UNITS];
     crate::control::settle(&mut sim, &zero, &zero)?;
-    pm.check_rest(&sim.posture(), 0.05).or_else(|e| {
+    pm.check_rest(&sim.posture(), 1e-3).or_else(|e| {
         if force.is_some() {
             Ok(()) // a perturbed rest legitimately differs
         } else {
