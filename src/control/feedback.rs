@@ -2,16 +2,19 @@
 //! the dynamic PCA workspace (Eq. 4.6–4.10), accept-if-closer (Eq. 4.5), drop the smallest
 //! adjustment on a failure, stop at D < TH or after n failures.
 //!
-//! Two extensions, both off with [`FeedbackOptions::faithful`]:
+//! Extensions, all off with [`FeedbackOptions::faithful`]:
 //! * **step control** — the step Δa is scaled so that its predicted PCA displacement
 //!   Σ (Δa_i / u_i) V_i does not overshoot the target vector V_t (a line search along the
-//!   prediction). The thesis's fixed unit increments make D oscillate near the target (its
-//!   Fig. 5.1 "ripples"); without shrinking steps D < 0.05 cm is out of reach.
-//! * **refinement** — when the failure counter reaches n, instead of stopping, the step is
+//!   prediction). Fixed unit increments overshoot near the target and waste iterations on
+//!   failures (the "knee points" and ripples of thesis Fig. 5.1).
+//! * **refinement** — when the failure counter reaches n, instead of stopping, the step bound is
 //!   halved (at most `max_halvings` times) and the muscle functions are re-measured at the
 //!   current posture by Eq. 4.9 itself (18 probe solves) rather than interpolated by Eq. 4.10,
 //!   whose eight reference workspaces are too coarse for the last millimetre — and compared in
 //!   the full 24-D posture space, not the 6-D PCA space.
+//! * **joint projection** in the refinement — Δa from the bounded least-squares projection of
+//!   V_t onto the span of all V_i, instead of Eq. 4.7's projection onto each V_i alone, which
+//!   counts the shared part of correlated units (GGp, GGm, MH) several times and stalls.
 use super::qp::box_qp;
 use super::{probe, settle, Iterate, ReachOptions, ReachResult, StopReason};
 use crate::error::Result;
