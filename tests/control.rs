@@ -2,6 +2,8 @@
 //! posture, D never increases over accepted iterations, an unreachable target ends cleanly, the
 //! target CSV parser, and the QP step's bounds. A small posture model (1200-record corpus) is
 //! built once per test binary and cached under CARGO_TARGET_TMPDIR.
+// Index loops over the 18 units mirror the thesis's per-unit tables.
+#![allow(clippy::needless_range_loop)]
 use glossa::cli::reach::{parse_muscles, parse_perturb, reach_simulator};
 use glossa::control::feedback::{self, FeedbackOptions};
 use glossa::control::qp::{self, box_qp, QpOptions};
