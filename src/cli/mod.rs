@@ -8,6 +8,7 @@ pub mod corpus;
 pub mod mesh;
 pub mod muscles;
 pub mod pca;
+pub mod reach;
 pub mod run;
 pub mod simulate;
 pub mod study;
@@ -46,6 +47,8 @@ pub enum Command {
     Pca(pca::PcaArgs),
     /// Studies: what accuracy costs in time (mesh level, tolerance, u-P, dt, settling, PCA).
     Study(study::StudyArgs),
+    /// Reach a 12-point posture target by feedback error learning (thesis Fig. 4.4) or a QP inverse.
+    Reach(reach::ReachArgs),
 }
 
 pub fn main() -> ExitCode {
@@ -61,6 +64,7 @@ pub fn main() -> ExitCode {
         Command::Corpus(a) => corpus::run(a),
         Command::Pca(a) => pca::run(a),
         Command::Study(a) => study::run_study(a),
+        Command::Reach(a) => reach::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
