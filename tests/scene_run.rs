@@ -89,7 +89,14 @@ mod scene {
         let names = effect_names(&v);
         assert!(!names.contains(&"gravity".to_string()), "{names:?}");
         assert!(names.contains(&"muscle SG".to_string()), "{names:?}");
-        assert_eq!(v["outputs_not_available"], serde_json::json!(["acoustics"]));
+        // Acoustics is produced on demand: formants of the final tract, nothing missing.
+        assert_eq!(v["outputs_not_available"], serde_json::json!([]));
+        let f = v["formants_hz"].as_array().unwrap();
+        assert!(f.len() >= 3 && f.iter().all(|x| x.as_f64().unwrap() > 100.0));
+        assert!(
+            v.get("area_function").is_none(),
+            "area function not asked for"
+        );
     }
 
     #[test]

@@ -34,6 +34,27 @@ pub fn run(args: &RunArgs) -> Result<()> {
         Mode::Dynamic => "dynamic",
     };
     let not_available = sc.outputs.not_available();
+    // Area function and formants of the final configuration, only when the scene asks (effects
+    // and outputs on demand: nothing is extracted otherwise).
+    let tract = if sc.outputs.area_function || sc.outputs.acoustics {
+        let ex = crate::acoustics::area3d::Extractor::new(&sim.model);
+        Some(ex.extract_sim(&sim)?)
+    } else {
+        None
+    };
+    let formants = match (&tract, sc.outputs.acoustics) {
+        (Some(t), true) => {
+            let lips =
+                crate::acoustics::area3d::neutral_lips(&crate::acoustics::LipTable::builtin()?)?;
+            let af = t.area_function()?.with_lips(&lips, 0.5)?;
+            let f = crate::acoustics::formants(&af, &crate::acoustics::TractOptions::default());
+            Some((
+                f.iter().map(|x| x.freq_hz).collect::<Vec<_>>(),
+                f.iter().map(|x| x.bandwidth_hz).collect::<Vec<_>>(),
+            ))
+        }
+        _ => None,
+    };
     if args.json {
         let acts: serde_json::Map<String, serde_json::Value> = UNIT_NAMES
             .iter()
@@ -54,6 +75,23 @@ pub fn run(args: &RunArgs) -> Result<()> {
         });
         if sc.solver.mode == Mode::Dynamic {
             out["steps"] = json!(rep.steps);
+        }
+        if let (Some(t), true) = (&tract, sc.outputs.area_function) {
+            // [distance of the section centre from the glottis (cm), area (cm²)]
+            let mut at = 0.0;
+            let af: Vec<[f64; 2]> = t
+                .sections_cm()
+                .iter()
+                .map(|(len, a)| {
+                    at += len;
+                    [at - 0.5 * len, *a]
+                })
+                .collect();
+            out["area_function"] = json!(af);
+        }
+        if let Some((f, b)) = &formants {
+            out["formants_hz"] = json!(f);
+            out["bandwidths_hz"] = json!(b);
         }
         println!("{out}");
         return Ok(());
@@ -96,6 +134,17 @@ pub fn run(args: &RunArgs) -> Result<()> {
         "solver: {} iterations, residual {:.2e}, {:.1} ms",
         rep.iterations, rep.residual, rep.wall_ms
     );
+    if let (Some(t), true) = (&tract, sc.outputs.area_function) {
+        println!(
+            "area function: {} sections, {:.2} cm glottis → incisors",
+            t.sections_cm().len(),
+            t.length_cm()
+        );
+    }
+    if let Some((f, _)) = &formants {
+        let f: Vec<String> = f.iter().map(|x| format!("{x:.0}")).collect();
+        println!("formants (neutral lips): {} Hz", f.join(" / "));
+    }
     if !not_available.is_empty() {
         println!("outputs not available yet: {}", not_available.join(", "));
     }

@@ -98,16 +98,10 @@ pub struct OutputSpec {
 }
 
 impl OutputSpec {
-    /// Requested outputs the engine cannot produce yet (reported, not an error, so scenes can be
+    /// Requested outputs the engine cannot produce yet (now only the recording, issue 8) (reported, not an error, so scenes can be
     /// written today and gain the outputs when they are built).
     pub fn not_available(&self) -> Vec<&'static str> {
         let mut v = Vec::new();
-        if self.area_function {
-            v.push("area_function");
-        }
-        if self.acoustics {
-            v.push("acoustics");
-        }
         if self.recording.is_some() {
             v.push("recording");
         }
