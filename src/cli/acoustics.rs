@@ -43,15 +43,19 @@ of each section and areas are those used (after flooring, lip tube included).";
 #[derive(Debug, Args)]
 #[command(after_help = EXAMPLES)]
 pub struct AcousticsArgs {
-    // A later `--target a|i|u|e|o|FILE.csv` joins this group of sources.
     /// Area function CSV (`length_cm,area_cm2`, glottis first).
     #[arg(
         long,
         value_name = "FILE.csv",
-        required_unless_present = "act",
-        conflicts_with = "act"
+        required_unless_present_any = ["act", "target"],
+        conflicts_with_all = ["act", "target"]
     )]
     pub area_function: Option<PathBuf>,
+    /// A posture target (vowel a i u e o from data/targets, or a 12-point CSV): the model first
+    /// reaches it (QP inverse, contact on, level 1), then its own area function and lip tube
+    /// (the vowel's, else neutral) give the formants.
+    #[arg(long, value_name = "a|i|u|e|o|FILE.csv", conflicts_with = "act")]
+    pub target: Option<String>,
     /// Activation pattern `UNIT=V,...` (e.g. GGp=0.6,MH=0.3): the model's static equilibrium
     /// with contact, then its own area function and lip tube.
     #[arg(long, value_name = "UNIT=V,...")]
@@ -96,9 +100,9 @@ pub fn run(args: &AcousticsArgs) -> Result<()> {
             args.rate
         )));
     }
-    if args.area_csv.is_some() && args.act.is_none() {
+    if args.area_csv.is_some() && args.act.is_none() && args.target.is_none() {
         return Err(GlossaError::Invalid(
-            "--area-csv writes the model's area function: use it with --act".into(),
+            "--area-csv writes the model's area function: use it with --act or --target".into(),
         ));
     }
     let table = LipTable::builtin()?;
@@ -111,6 +115,20 @@ pub fn run(args: &AcousticsArgs) -> Result<()> {
     };
     let (mut af, source, model) = match (&args.area_function, &args.act) {
         (Some(path), _) => (read_area_csv(path)?, path.display().to_string(), None),
+        (None, None) if args.target.is_some() => {
+            let spec = args.target.as_deref().unwrap_or_default();
+            let (tract, solver) = target_tract(spec)?;
+            if let Some(out) = &args.area_csv {
+                std::fs::write(out, tract.to_csv()).map_err(|e| {
+                    GlossaError::Invalid(format!("--area-csv {}: {e}", out.display()))
+                })?;
+            }
+            (
+                tract.area_function()?,
+                format!("model reaching --target {spec}"),
+                Some((tract, solver)),
+            )
+        }
         (None, Some(spec)) => {
             let (tract, solver) = model_tract(spec, args.level)?;
             if let Some(out) = &args.area_csv {
@@ -130,8 +148,13 @@ pub fn run(args: &AcousticsArgs) -> Result<()> {
             ))
         }
     };
+    let vowel_target = args
+        .target
+        .as_deref()
+        .filter(|t| crate::control::targets::VOWELS.contains(t));
     let lip_name = match (&args.lips, &model) {
         (Some(v), _) => Some(v.as_str()),
+        (None, Some(_)) if vowel_target.is_some() => vowel_target,
         (None, Some(_)) => Some("neutral"),
         (None, None) => None,
     };
@@ -221,6 +244,29 @@ pub fn run(args: &AcousticsArgs) -> Result<()> {
 }
 
 /// The model's static equilibrium for `spec` (contact on, from rest) and its area function.
+/// Reach the target with the QP inverse (no posture model needed), then extract the tract.
+fn target_tract(spec: &str) -> Result<(TractAreas, serde_json::Value)> {
+    let target = crate::control::targets::load_target(spec)?;
+    let mut sim = crate::cli::reach::reach_simulator([true; crate::muscle::units::N_UNITS], None)?;
+    let zero = [0.0; crate::muscle::units::N_UNITS];
+    sim.equilibrate(&zero, 0.0)?;
+    let r = crate::control::qp::reach(
+        &mut sim,
+        &target,
+        &zero,
+        &crate::control::qp::QpOptions::default(),
+    )?;
+    let tract = Extractor::new(&sim.model).extract_sim(&sim)?;
+    let solver = serde_json::json!({
+        "controller": "qp",
+        "distance_cm": r.distance_cm,
+        "iterations": r.iterations,
+        "stop_reason": format!("{:?}", r.stop_reason),
+        "jaw_angle_deg": sim.jaw_angle_deg(),
+    });
+    Ok((tract, solver))
+}
+
 fn model_tract(spec: &str, level: u32) -> Result<(TractAreas, serde_json::Value)> {
     let act = parse_activations(spec).map_err(|m| GlossaError::Invalid(format!("--act: {m}")))?;
     let opts = EffectOptions {
