@@ -156,4 +156,28 @@ mod scene {
         );
         assert!(rep.steps.iter().all(|s| s.posture_cm.is_some()));
     }
+
+    /// A scene without contact makes no contact queries; one that names contact pairs builds
+    /// exactly those effects and queries them.
+    #[test]
+    fn contact_costs_nothing_unless_the_scene_names_it() {
+        let root = env!("CARGO_MANIFEST_DIR");
+        let rest = run_json(&format!("{root}/data/scenes/rest.toml"));
+        let effects = rest["effects"].as_array().unwrap();
+        assert!(effects
+            .iter()
+            .all(|e| !e["name"].as_str().unwrap().starts_with("contact")));
+        assert!(effects
+            .iter()
+            .all(|e| e["queries"].as_u64().unwrap_or(0) == 0));
+        let closure = run_json(&format!("{root}/data/scenes/closure_i.toml"));
+        let contact: Vec<&serde_json::Value> = closure["effects"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|e| e["name"].as_str().unwrap().starts_with("contact"))
+            .collect();
+        assert!(!contact.is_empty());
+        assert!(contact.iter().all(|e| e["queries"].as_u64().unwrap() > 0));
+    }
 }
