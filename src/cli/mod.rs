@@ -5,6 +5,7 @@ use std::process::ExitCode;
 pub mod acoustics;
 pub mod bench;
 pub mod corpus;
+pub mod demo;
 pub mod mesh;
 pub mod muscles;
 pub mod pca;
@@ -45,6 +46,8 @@ pub enum Command {
     Corpus(corpus::CorpusArgs),
     /// PCA of a corpus, muscle-function fits and workspaces (thesis §4.1, §4.2.2): posture model.
     Pca(pca::PcaArgs),
+    /// End to end on the default speaker: corpus, posture model, the five vowels, audio, summary.
+    Demo(demo::DemoArgs),
     /// Studies: what accuracy costs in time (mesh level, tolerance, u-P, dt, settling, PCA).
     Study(study::StudyArgs),
     /// Reach a 12-point posture target by feedback error learning (thesis Fig. 4.4) or a QP inverse.
@@ -64,6 +67,7 @@ pub fn main() -> ExitCode {
         Command::Corpus(a) => corpus::run(a),
         Command::Pca(a) => pca::run(a),
         Command::Study(a) => study::run_study(a),
+        Command::Demo(a) => demo::run(a),
         Command::Reach(a) => reach::run(a),
     };
     match result {

@@ -1,0 +1,166 @@
+//! `glossa demo`: end to end on the default speaker — corpus (cached), posture model (cached),
+//! the five vowel targets reached by feedback error learning, each tract's formants and audio,
+//! and a summary table.
+use crate::acoustics::area3d::Extractor;
+use crate::acoustics::{formants, synthesize, wav::write_wav, LipTable, SynthParams, TractOptions};
+use crate::cli::{corpus, pca, reach};
+use crate::control::feedback::{self, FeedbackOptions};
+use crate::control::targets::{load_target, VOWELS};
+use crate::control::ReachOptions;
+use crate::error::{GlossaError, Result};
+use crate::muscle::units::N_UNITS;
+use clap::Args;
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// Run the whole pipeline on the default speaker (first run builds and caches the corpus and
+/// the posture model in --out; later runs reuse them).
+///
+/// Example: glossa demo --out runs/demo
+#[derive(Debug, Args)]
+pub struct DemoArgs {
+    /// Folder for the corpus, the posture model, the WAV files and the summary.
+    #[arg(long, default_value = "runs/demo")]
+    pub out: PathBuf,
+    /// Corpus size (equilibria) for the posture model.
+    #[arg(long, default_value_t = 3000)]
+    pub n: u64,
+    /// Worker threads for the corpus (default: all cores).
+    #[arg(long)]
+    pub jobs: Option<usize>,
+    /// Threshold of the feedback loop (cm).
+    #[arg(long, default_value_t = 0.05)]
+    pub threshold: f64,
+}
+
+/// Japanese male vowel means F1/F2 (thesis Table 5.3, observed), for the nearest-vowel column.
+const JAPANESE: [(&str, f64, f64); 5] = [
+    ("a", 620.0, 1243.0),
+    ("i", 359.0, 1981.0),
+    ("u", 344.0, 1431.0),
+    ("e", 414.0, 1657.0),
+    ("o", 415.0, 967.0),
+];
+
+fn nearest(f1: f64, f2: f64) -> &'static str {
+    let d = |v: &(&str, f64, f64)| (f1 / v.1).ln().powi(2) + (f2 / v.2).ln().powi(2);
+    JAPANESE
+        .iter()
+        .min_by(|a, b| d(a).total_cmp(&d(b)))
+        .map(|v| v.0)
+        .unwrap_or("?")
+}
+
+pub fn run(args: &DemoArgs) -> Result<()> {
+    let t_all = Instant::now();
+    std::fs::create_dir_all(&args.out)
+        .map_err(|e| GlossaError::io(args.out.display().to_string(), e))?;
+    let corpus_dir = args.out.join("corpus");
+    let model_path = args.out.join("posture-model.json");
+    let t0 = Instant::now();
+    eprintln!(
+        "demo 1/3: corpus of {} equilibria in {} (resumes or reuses what is there)",
+        args.n,
+        corpus_dir.display()
+    );
+    corpus::run(&corpus::CorpusArgs {
+        out: corpus_dir.clone(),
+        n: args.n,
+        seed: 1,
+        jobs: args.jobs,
+        shard: "0/1".into(),
+        level: 1,
+        checkpoint: 200,
+        merge: Vec::new(),
+        stop_after_chunks: None,
+    })?;
+    let t_corpus = t0.elapsed().as_secs_f64();
+    let t0 = Instant::now();
+    let pm = match reach::load_model(Some(&model_path)) {
+        Ok(pm) => {
+            eprintln!("demo 2/3: posture model {} (cached)", model_path.display());
+            pm
+        }
+        Err(_) => {
+            eprintln!(
+                "demo 2/3: PCA, fits and workspaces → {}",
+                model_path.display()
+            );
+            pca::run(&pca::PcaArgs {
+                corpus: corpus_dir.clone(),
+                components: 6,
+                json: false,
+                out: Some(model_path.clone()),
+                no_model: false,
+                jobs: args.jobs,
+            })?;
+            reach::load_model(Some(&model_path))?
+        }
+    };
+    let t_model = t0.elapsed().as_secs_f64();
+    eprintln!("demo 3/3: the five vowels, their tracts and audio");
+    let table = LipTable::builtin()?;
+    let mut rows = Vec::new();
+    let mut sim = reach::reach_simulator([true; N_UNITS], None)?;
+    let zero = [0.0; N_UNITS];
+    for v in VOWELS {
+        let target = load_target(v)?;
+        sim.q = sim.rest_q();
+        crate::control::settle(&mut sim, &zero, &zero)?;
+        let t0 = Instant::now();
+        let opts = FeedbackOptions {
+            reach: ReachOptions {
+                threshold: args.threshold,
+                max_iterations: 300,
+                enabled: [true; N_UNITS],
+            },
+            ..Default::default()
+        };
+        let r = feedback::reach(&mut sim, &pm, &target, &zero, &opts)?;
+        let ms = t0.elapsed().as_secs_f64() * 1e3;
+        let af = Extractor::new(&sim.model)
+            .extract_sim(&sim)?
+            .area_function()?
+            .with_lips(&table.get(v)?, 0.5)?;
+        let to = TractOptions::default();
+        let f = formants(&af, &to);
+        let wav = args.out.join(format!("vowel_{v}.wav"));
+        write_wav(
+            &wav,
+            &synthesize(
+                &af,
+                &to,
+                &SynthParams {
+                    f0_hz: 120.0,
+                    duration_s: 0.6,
+                    sample_rate: 16_000,
+                    ..Default::default()
+                },
+            )?,
+            16_000,
+        )?;
+        let fz = |i: usize| f.get(i).map(|x| x.freq_hz).unwrap_or(f64::NAN);
+        rows.push((
+            v,
+            r.distance_cm,
+            r.iterations,
+            ms,
+            fz(0),
+            fz(1),
+            fz(2),
+            nearest(fz(0), fz(1)),
+        ));
+    }
+    let mut md = String::from("| vowel | D (cm) | iterations | ms | F1 | F2 | F3 | nearest Japanese vowel |\n|---|---|---|---|---|---|---|---|\n");
+    for (v, d, it, ms, f1, f2, f3, n) in &rows {
+        md.push_str(&format!(
+            "| /{v}/ | {d:.4} | {it} | {ms:.0} | {f1:.0} | {f2:.0} | {f3:.0} | /{n}/ |\n"
+        ));
+    }
+    let total = t_all.elapsed().as_secs_f64();
+    md.push_str(&format!("\ncorpus {t_corpus:.1} s, posture model {t_model:.1} s, total {total:.1} s; audio: {}/vowel_*.wav\n", args.out.display()));
+    std::fs::write(args.out.join("summary.md"), &md)
+        .map_err(|e| GlossaError::io(args.out.join("summary.md").display().to_string(), e))?;
+    print!("{md}");
+    Ok(())
+}
