@@ -69,3 +69,28 @@ fn bad_input_fails_with_one_line_and_status_2() {
         }
     }
 }
+
+#[test]
+fn malformed_speaker_file_names_file_and_line() {
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR"));
+    let good = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/data/speaker/default.toml"
+    ))
+    .unwrap();
+    // An unknown key on line 5 and a wrong type elsewhere.
+    let mut lines: Vec<&str> = good.lines().collect();
+    lines.insert(4, "tongue_colour = \"pink\"");
+    let bad = dir.join("bad_speaker.toml");
+    std::fs::write(&bad, lines.join("\n")).unwrap();
+    let out = glossa(&["simulate", "--speaker", bad.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("bad_speaker.toml:5:") && err.contains("tongue_colour"),
+        "{err}"
+    );
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    let missing = glossa(&["simulate", "--speaker", "/nonexistent/speaker.toml"]);
+    assert_eq!(missing.status.code(), Some(2));
+}

@@ -36,6 +36,9 @@ pub struct SimulateArgs {
     pub dt: f64,
     #[arg(long, value_enum, default_value = "trapezoidal")]
     pub integrator: IntegratorArg,
+    /// Speaker file (TOML, like data/speaker/default.toml); default: the embedded speaker.
+    #[arg(long)]
+    pub speaker: Option<std::path::PathBuf>,
     /// Mesh level: 1 = 240 elements; each level halves the spacing.
     #[arg(long, default_value_t = 1)]
     pub level: u32,
@@ -135,7 +138,10 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         )));
     }
     let opts = args.effect_options()?;
-    let model = Model::default_model(args.level)?;
+    let model = match &args.speaker {
+        Some(p) => Model::build(crate::speaker::anatomy::Speaker::load(p)?, args.level)?,
+        None => Model::default_model(args.level)?,
+    };
     let mut sim = Simulator::new(model, &opts);
     let t0 = Instant::now();
     let (iterations, residual) = match args.mode {
