@@ -136,3 +136,41 @@ impl Simulator {
             .sum()
     }
 }
+
+impl Simulator {
+    /// Start from a coarser model's configuration: each node takes the displacement of the coarse
+    /// mesh at its own material point (trilinear in the coarse lattice), the jaw angle and hyoid
+    /// translation are copied. A continuation from level n to n + 1 then needs only a few Newton
+    /// iterations. Both models must come from the mesher (structured lattices).
+    pub fn prolong_from(&mut self, coarse: &Simulator) -> Result<()> {
+        let (Some(fine_l), Some(coarse_l)) = (&self.model.lattice, &coarse.model.lattice) else {
+            return Err(crate::error::GlossaError::Invalid(
+                "prolongation needs meshed (lattice) models".into(),
+            ));
+        };
+        let xc = coarse.positions();
+        let rest_c = &coarse.model.points.rest;
+        let mut q = self.rest_q();
+        for n in 0..self.model.n_nodes {
+            if let crate::system::points::PointKind::Free { dof } = self.model.points.kind[n] {
+                let [s, r, w] = fine_l.param(n);
+                let u: Vector3<f64> = coarse_l
+                    .embed(s, r, w)
+                    .iter()
+                    .map(|&(m, wt)| (xc[m] - rest_c[m]) * wt)
+                    .sum();
+                let x = self.model.points.rest[n] + u;
+                q[dof..dof + 3].copy_from_slice(x.as_slice());
+            }
+        }
+        let (fl, cl) = (&self.model.points.layout, &coarse.model.points.layout);
+        if let (Some(f), Some(c)) = (fl.jaw, cl.jaw) {
+            q[f] = coarse.q[c];
+        }
+        if let (Some(f), Some(c)) = (fl.hyoid, cl.hyoid) {
+            q[f..f + 3].copy_from_slice(&coarse.q[c..c + 3]);
+        }
+        self.q = q;
+        Ok(())
+    }
+}

@@ -241,11 +241,23 @@ fn case8_activation_pulse_within_5ms() {
     assert!(d < 0.01);
 }
 
-/// Case 6: the level-3 mesh (15 360 elements) reaches rest under gravity and a pattern.
+/// Case 6: the level-3 mesh (15 360 elements) reaches equilibrium under gravity and a pattern,
+/// by continuation from levels 1 and 2 (each start prolonged from the coarser equilibrium).
 #[test]
 fn case6_level3_mesh() {
+    let a = act(&[("GGp", 0.2)]);
+    let mut s1 = sim(EffectOptions::default());
+    s1.equilibrate(&a, 0.0).unwrap();
+    let mut s2 = Simulator::new(Model::default_model(2).unwrap(), &EffectOptions::default());
+    s2.prolong_from(&s1).unwrap();
+    s2.equilibrate(&a, 0.0).unwrap();
     let mut s = Simulator::new(Model::default_model(3).unwrap(), &EffectOptions::default());
-    let st = s.equilibrate(&act(&[("GGp", 0.2)]), 0.0).unwrap();
+    s.prolong_from(&s2).unwrap();
+    let st = s.equilibrate(&a, 0.0).unwrap();
+    eprintln!(
+        "level 3 vs level 2 posture: {:.4} cm",
+        s.posture().max_distance(&s2.posture())
+    );
     eprintln!(
         "level 3: {} dofs, {} iterations, {:.0} ms",
         s.system.n_dofs(),
