@@ -54,6 +54,19 @@ pub enum Command {
     Reach(reach::ReachArgs),
 }
 
+/// Print a 12-point posture as the text commands do (cm, tip → root, then the lower incisor).
+pub fn print_posture(posture: &crate::posture::Posture) {
+    println!("posture (cm), tip → root, then lower incisor:");
+    for (i, p) in posture.0.iter().enumerate() {
+        let label = if i == 11 {
+            "incisor".to_string()
+        } else {
+            format!("T{}", i + 1)
+        };
+        println!("  {label:>7}  x = {:+7.3}  y = {:+7.3}", p[0], p[1]);
+    }
+}
+
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match &cli.command {

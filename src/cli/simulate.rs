@@ -211,15 +211,7 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
                 active.join(" ")
             }
         );
-        println!("posture (cm), tip → root, then lower incisor:");
-        for (i, p) in posture.0.iter().enumerate() {
-            let label = if i == 11 {
-                "incisor".to_string()
-            } else {
-                format!("T{}", i + 1)
-            };
-            println!("  {label:>7}  x = {:+7.3}  y = {:+7.3}", p[0], p[1]);
-        }
+        super::print_posture(&posture);
         println!("jaw opening: {:+.3}°", sim.jaw_angle_deg());
         println!("solver: {iterations} iterations, residual {residual:.2e}, {wall_ms:.1} ms");
     }

@@ -17,6 +17,47 @@ impl HexMesh {
     pub fn n_elements(&self) -> usize {
         self.hexes.len()
     }
+
+    /// Faces that belong to one element only (the outer surface), with the element's local
+    /// winding, sorted for a deterministic order. Contact and the area function both use them.
+    pub fn boundary_quads(&self) -> Vec<[usize; 4]> {
+        const FACES: [[usize; 4]; 6] = [
+            [0, 1, 2, 3],
+            [4, 5, 6, 7],
+            [0, 1, 5, 4],
+            [1, 2, 6, 5],
+            [2, 3, 7, 6],
+            [3, 0, 4, 7],
+        ];
+        let mut count: std::collections::HashMap<[usize; 4], (u32, [usize; 4])> =
+            std::collections::HashMap::new();
+        for h in &self.hexes {
+            for f in FACES {
+                let face = [h[f[0]], h[f[1]], h[f[2]], h[f[3]]];
+                let mut key = face;
+                key.sort_unstable();
+                count.entry(key).or_insert((0, face)).0 += 1;
+            }
+        }
+        let mut quads: Vec<[usize; 4]> = count
+            .into_values()
+            .filter(|(c, _)| *c == 1)
+            .map(|(_, f)| f)
+            .collect();
+        quads.sort_unstable();
+        quads
+    }
+
+    /// Nodes on the outer surface, ascending.
+    pub fn boundary_nodes(&self) -> Vec<usize> {
+        let mut on = vec![false; self.nodes.len()];
+        for q in self.boundary_quads() {
+            for n in q {
+                on[n] = true;
+            }
+        }
+        (0..self.nodes.len()).filter(|&n| on[n]).collect()
+    }
 }
 
 /// A rigid triangle surface (vocal-tract wall, bone outlines, palate), metres.

@@ -4,7 +4,6 @@
 use super::geom::P2;
 use crate::speaker::mesh::HexMesh;
 use nalgebra::Vector3;
-use std::collections::HashMap;
 
 /// Boundary triangles of a hex mesh (node indices into the mesh's nodes, which come first in
 /// `Simulator::positions()`). Orientation is irrelevant: cross-sections are classified by
@@ -23,29 +22,7 @@ pub struct Seg {
 
 impl TongueSurface {
     pub fn new(mesh: &HexMesh) -> TongueSurface {
-        const FACES: [[usize; 4]; 6] = [
-            [0, 1, 2, 3],
-            [4, 5, 6, 7],
-            [0, 1, 5, 4],
-            [1, 2, 6, 5],
-            [2, 3, 7, 6],
-            [3, 0, 4, 7],
-        ];
-        let mut count: HashMap<[usize; 4], (u32, [usize; 4])> = HashMap::new();
-        for h in &mesh.hexes {
-            for f in FACES {
-                let face = [h[f[0]], h[f[1]], h[f[2]], h[f[3]]];
-                let mut key = face;
-                key.sort_unstable();
-                count.entry(key).or_insert((0, face)).0 += 1;
-            }
-        }
-        let mut quads: Vec<[usize; 4]> = count
-            .into_values()
-            .filter(|(c, _)| *c == 1)
-            .map(|(_, f)| f)
-            .collect();
-        quads.sort_unstable(); // deterministic order
+        let quads = mesh.boundary_quads();
         let triangles = quads
             .iter()
             .flat_map(|q| [[q[0], q[1], q[2]], [q[0], q[2], q[3]]])
