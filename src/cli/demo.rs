@@ -139,7 +139,16 @@ pub fn run(args: &DemoArgs) -> Result<()> {
             )?,
             16_000,
         )?;
-        let fz = |i: usize| f.get(i).map(|x| x.freq_hz).unwrap_or(f64::NAN);
+        // Never NaN in output: a missing formant prints as "–".
+        let fz = |i: usize| {
+            f.get(i)
+                .map(|x| format!("{:.0}", x.freq_hz))
+                .unwrap_or_else(|| "–".into())
+        };
+        let near = match (f.first(), f.get(1)) {
+            (Some(a), Some(b)) => nearest(a.freq_hz, b.freq_hz),
+            _ => "?",
+        };
         rows.push((
             v,
             r.distance_cm,
@@ -148,13 +157,13 @@ pub fn run(args: &DemoArgs) -> Result<()> {
             fz(0),
             fz(1),
             fz(2),
-            nearest(fz(0), fz(1)),
+            near,
         ));
     }
     let mut md = String::from("| vowel | D (cm) | iterations | ms | F1 | F2 | F3 | nearest Japanese vowel |\n|---|---|---|---|---|---|---|---|\n");
     for (v, d, it, ms, f1, f2, f3, n) in &rows {
         md.push_str(&format!(
-            "| /{v}/ | {d:.4} | {it} | {ms:.0} | {f1:.0} | {f2:.0} | {f3:.0} | /{n}/ |\n"
+            "| /{v}/ | {d:.4} | {it} | {ms:.0} | {f1} | {f2} | {f3} | /{n}/ |\n"
         ));
     }
     let total = t_all.elapsed().as_secs_f64();
