@@ -110,3 +110,64 @@ fn tui_bad_script_names_file_and_line() {
         "nothing solved before the script is checked"
     );
 }
+
+#[test]
+fn tui_keys_controller_and_acoustics() {
+    let mut app = App::new();
+    press(&mut app, KeyCode::Char('c'));
+    assert_eq!(app.controller, glossa::tui::app::Controller::Qp);
+    press(&mut app, KeyCode::Char('c'));
+    assert_eq!(app.controller, glossa::tui::app::Controller::Manual);
+    press(&mut app, KeyCode::Char('a'));
+    assert!(app.acoustics);
+    assert_eq!(app.lips(), "neutral");
+    for _ in 0..6 {
+        press(&mut app, KeyCode::Char('t'));
+    }
+    assert_eq!(app.target, Some(5), "after the 5 gestures come the vowels");
+    assert_eq!(app.lips(), "a");
+}
+
+#[test]
+fn tui_script_qp_controller_reaches_vowel_a_with_formants() {
+    let p = write(
+        "qp.txt",
+        "target a\ncontroller qp\nacoustics on\nstep 3\nquit\n",
+    );
+    let out = Command::new(env!("CARGO_BIN_EXE_glossa"))
+        .args(["tui", "--script", p.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let states: Vec<serde_json::Value> = String::from_utf8(out.stdout)
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(states.len(), 7, "one state per action");
+    assert_eq!(states[0]["target"], "vowel /a/");
+    assert!(
+        states[0].get("formants_hz").is_none(),
+        "only when acoustics is on"
+    );
+    assert_eq!(states[1]["controller"], "qp");
+    let d: Vec<f64> = states[2..6]
+        .iter()
+        .map(|s| s["distance_cm"].as_f64().unwrap())
+        .collect();
+    assert!(d[0] > 0.2, "rest is far from /a/: {d:?}");
+    assert!(d.windows(2).all(|w| w[1] <= w[0]), "D never grows: {d:?}");
+    assert!(d[1] < d[0], "the first iteration helps: {d:?}");
+    assert!(d[3] < 0.05, "reached /a/ within 3 iterations: {d:?}");
+    for s in &states[2..] {
+        let f = s["formants_hz"].as_array().unwrap();
+        assert_eq!(f.len(), 4, "{s}");
+        assert!(f.windows(2).all(|w| w[0].as_f64() < w[1].as_f64()), "{s}");
+        assert_eq!(s["lips"], "a");
+    }
+    assert_eq!(states[5]["step"], 3);
+}

@@ -3,7 +3,7 @@ use glossa::model::Model;
 use glossa::sim::Simulator;
 use glossa::system::build::EffectOptions;
 use glossa::tui::view;
-use glossa::tui::worker::{Reply, Scene, Update};
+use glossa::tui::worker::{Acoustics, QpStep, Reply, Scene, Update};
 use glossa::tui::{Action, App};
 use ratatui::backend::TestBackend;
 use ratatui::Terminal;
@@ -23,7 +23,7 @@ fn app() -> App {
     let mut app = App::new();
     app.on_reply(Reply::Ready {
         scene,
-        targets: vec![target; 5],
+        targets: vec![target; 10],
         initial: Box::new(Update {
             snapshot: snap,
             dynamic: false,
@@ -33,6 +33,8 @@ fn app() -> App {
             effects: sim.effect_stats().to_vec(),
             perturbed: false,
             stepped: false,
+            acoustics: None,
+            qp: None,
         }),
         level: 1,
     });
@@ -83,7 +85,7 @@ fn tui_distance_panel_with_and_without_target() {
     );
     a.apply(Action::CycleTarget);
     let s = screen(&a, 50, 12, |f, a| view::distance::render(f, f.area(), a));
-    assert!(s.contains("D to gesture 1/5"), "{s}");
+    assert!(s.contains("D to target 1/10"), "{s}");
     assert!(s.contains("0.200 cm"), "{s}");
 }
 
@@ -97,7 +99,10 @@ fn tui_stats_and_status_panels() {
     );
     assert!(s.contains("equilibrium 31.0 ms"), "{s}");
     let s = screen(&a, 120, 1, |f, a| view::status::render(f, f.area(), a));
-    assert!(s.contains("static | paused") && s.contains("? help"), "{s}");
+    assert!(
+        s.contains("static | manual | paused") && s.contains("? help"),
+        "{s}"
+    );
 }
 
 #[test]
@@ -138,4 +143,88 @@ fn tui_frame_time() {
     let ms = t0.elapsed().as_secs_f64() * 1e3 / n as f64;
     println!("full frame 120x40 on TestBackend: {ms:.3} ms");
     assert!(ms < 20.0, "frame takes {ms} ms");
+}
+
+/// A worker reply as after one accepted QP iteration, with acoustics on.
+fn qp_update(a: &App, d_cm: f64) -> Reply {
+    let mut u = a.last.clone().unwrap();
+    u.snapshot.posture_cm = a.targets[a.target.unwrap()];
+    for p in u.snapshot.posture_cm.0.iter_mut() {
+        p[1] -= d_cm;
+    }
+    u.stepped = true;
+    u.qp = Some(QpStep {
+        activations: [0.1; 18],
+        accepted: true,
+        solves: 19,
+    });
+    u.acoustics = Some(Ok(Acoustics {
+        lips: "a".into(),
+        formants_hz: vec![700.0, 1220.0, 2600.0, 3500.0],
+        profile: (0..40)
+            .map(|i| [0.25 + 0.5 * i as f64, 1.0 + (i % 7) as f64 * 0.5])
+            .collect(),
+        wall_ms: 3.0,
+    }));
+    Reply::Update(Box::new(u))
+}
+
+#[test]
+fn tui_acoustics_panel_shows_formants_and_area_function() {
+    let mut a = app();
+    let s = screen(&a, 60, 10, |f, a| view::acoustics::render(f, f.area(), a));
+    assert!(s.contains("analysing"), "{s}");
+    a.apply(Action::SetTarget(Some(5)));
+    a.apply(Action::SetAcoustics(true));
+    assert!(a.acoustics);
+    assert_eq!(a.lips(), "a", "a vowel target brings its lip tube");
+    let r = qp_update(&a, 0.1);
+    a.on_reply(r);
+    let s = screen(&a, 60, 10, |f, a| view::acoustics::render(f, f.area(), a));
+    assert!(
+        s.contains("F1 700") && s.contains("F4 3500") && s.contains("lips a"),
+        "{s}"
+    );
+    assert!(s.contains("cm from glottis"), "{s}");
+    let braille = s
+        .chars()
+        .filter(|c| ('\u{2801}'..='\u{28ff}').contains(c))
+        .count();
+    assert!(braille > 20, "area function not drawn\n{s}");
+    // The full layout makes room for it at the minimum size.
+    let s = screen(&a, 80, 24, view::draw);
+    assert!(s.contains("F1 700"), "{s}");
+}
+
+#[test]
+fn tui_controller_status_in_stats_status_and_distance() {
+    let mut a = app();
+    a.apply(Action::SetTarget(Some(5)));
+    a.apply(Action::CycleController);
+    let s = screen(&a, 120, 1, |f, a| view::status::render(f, f.area(), a));
+    assert!(s.contains("static | QP | paused"), "{s}");
+    let s = screen(&a, 70, 12, |f, a| view::stats::render(f, f.area(), a));
+    assert!(s.contains("controller QP  iteration 0"), "{s}");
+    let r = qp_update(&a, 0.1);
+    a.on_reply(r);
+    assert_eq!(
+        a.activations, [0.1; 18],
+        "the controller's pattern is shown"
+    );
+    let s = screen(&a, 70, 12, |f, a| view::stats::render(f, f.area(), a));
+    assert!(
+        s.contains("iteration 1") && s.contains("accepted (19 solves)"),
+        "{s}"
+    );
+    let s = screen(&a, 60, 12, |f, a| view::distance::render(f, f.area(), a));
+    assert!(
+        s.contains("D to target 6/10 vowel /a/") && s.contains("QP iteration"),
+        "{s}"
+    );
+    // Below the threshold a run stops by itself.
+    a.running = true;
+    let r = qp_update(&a, 0.01);
+    a.on_reply(r);
+    assert!(!a.running);
+    assert_eq!(a.qp_status, "threshold");
 }

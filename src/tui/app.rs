@@ -1,6 +1,6 @@
 //! App state and the one place actions change it. Keys and script lines both become `Action`s,
 //! so the interactive and scripted sessions run the same code.
-use super::gestures::GESTURES;
+use super::gestures::{target_name, vowel, N_TARGETS};
 use super::worker::{Command, Reply, Scene, Update};
 use crate::muscle::units::{EXTRINSIC, N_UNITS, UNIT_NAMES};
 use crate::posture::Posture;
@@ -23,6 +23,29 @@ impl Mode {
         }
     }
 }
+
+/// Who sets the activations: the user (manual) or the QP controller (one iteration per step).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Controller {
+    Manual,
+    Qp,
+}
+
+impl Controller {
+    pub fn name(self) -> &'static str {
+        match self {
+            Controller::Manual => "manual",
+            Controller::Qp => "qp",
+        }
+    }
+}
+
+/// D below which `r` stops the QP controller (cm), as `ReachOptions::threshold`.
+pub const QP_THRESHOLD: f64 = 0.05;
+/// Starting trust radius of a QP iteration, halved after each rejected step; below
+/// `QP_MIN_TRUST` the controller has stalled (no progress), as in `qp::reach`.
+pub const QP_TRUST: f64 = 0.2;
+pub const QP_MIN_TRUST: f64 = 1e-3;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum MuscleSet {
@@ -56,8 +79,12 @@ pub enum Action {
     ToggleMode,
     SetMode(Mode),
     CycleTarget,
-    /// Index into `GESTURES`, or none.
+    /// Index into the targets (gestures, then vowels; see `gestures::target_name`), or none.
     SetTarget(Option<usize>),
+    CycleController,
+    SetController(Controller),
+    ToggleAcoustics,
+    SetAcoustics(bool),
     ToggleMuscles,
     SetMuscles(MuscleSet),
     TogglePerturb,
@@ -80,6 +107,13 @@ pub struct App {
     pub perturbed: bool,
     pub show_help: bool,
     pub quit: bool,
+    pub controller: Controller,
+    /// QP iterations since the controller or target was chosen, and the current trust radius.
+    pub qp_iterations: usize,
+    pub qp_trust: f64,
+    /// Why the QP run stopped (`threshold`, `no-progress`), or what the last step did.
+    pub qp_status: String,
+    pub acoustics: bool,
     pub last: Option<Update>,
     /// Wall time of the last static equilibrium and of the last dynamic step (ms).
     pub eq_ms: Option<f64>,
@@ -116,6 +150,11 @@ impl App {
             perturbed: false,
             show_help: false,
             quit: false,
+            controller: Controller::Manual,
+            qp_iterations: 0,
+            qp_trust: QP_TRUST,
+            qp_status: String::new(),
+            acoustics: false,
             last: None,
             eq_ms: None,
             step_ms: None,
@@ -164,7 +203,31 @@ impl App {
                 self.activations[self.selected] = v.clamp(0.0, 1.0);
             }
             Action::Zero => self.activations = [0.0; N_UNITS],
-            Action::Step => out.push(self.step_command()),
+            Action::Step => match self.controller {
+                Controller::Manual => out.push(self.step_command()),
+                Controller::Qp => match self.target.and_then(|i| self.targets.get(i)) {
+                    Some(t) => out.push(Command::Reach {
+                        act: self.effective(),
+                        target: Box::new(*t),
+                        enabled: std::array::from_fn(|u| self.muscles.allows(u)),
+                        trust: self.qp_trust,
+                    }),
+                    None => {
+                        self.running = false;
+                        self.error = Some("the QP controller needs a target: press t".into());
+                    }
+                },
+            },
+            Action::CycleController => {
+                let c = match self.controller {
+                    Controller::Manual => Controller::Qp,
+                    Controller::Qp => Controller::Manual,
+                };
+                self.set_controller(c);
+            }
+            Action::SetController(c) => self.set_controller(c),
+            Action::ToggleAcoustics => out.push(self.acoustics_command(!self.acoustics)),
+            Action::SetAcoustics(on) => out.push(self.acoustics_command(on)),
             Action::ToggleRun => self.running = !self.running,
             Action::ToggleMode => {
                 self.mode = match self.mode {
@@ -176,12 +239,12 @@ impl App {
             Action::CycleTarget => {
                 let t = match self.target {
                     None => Some(0),
-                    Some(i) if i + 1 < GESTURES.len() => Some(i + 1),
+                    Some(i) if i + 1 < N_TARGETS => Some(i + 1),
                     Some(_) => None,
                 };
-                self.set_target(t);
+                out.extend(self.set_target(t));
             }
-            Action::SetTarget(t) => self.set_target(t),
+            Action::SetTarget(t) => out.extend(self.set_target(t)),
             Action::ToggleMuscles => {
                 self.muscles = match self.muscles {
                     MuscleSet::All => MuscleSet::Extrinsic,
@@ -197,8 +260,10 @@ impl App {
                 self.running = false;
             }
         }
-        if let Some(Command::Perturb(on)) = out.last() {
-            self.perturbed = *on;
+        match out.last() {
+            Some(Command::Perturb(on)) => self.perturbed = *on,
+            Some(Command::Acoustics(l)) => self.acoustics = l.is_some(),
+            _ => {}
         }
         self.in_flight += out.len();
         out
@@ -210,12 +275,44 @@ impl App {
         *a = ((*a + d).clamp(0.0, 1.0) * 1e6).round() / 1e6;
     }
 
-    fn set_target(&mut self, t: Option<usize>) {
-        self.target = t.filter(|&i| i < GESTURES.len());
+    fn set_controller(&mut self, c: Controller) {
+        self.controller = c;
+        self.running = false;
+        self.reset_history();
+    }
+
+    /// The lip tube of the acoustics: the vowel's for a vowel target, else neutral.
+    pub fn lips(&self) -> String {
+        self.target.and_then(vowel).unwrap_or("neutral").to_string()
+    }
+
+    fn acoustics_command(&self, on: bool) -> Command {
+        Command::Acoustics(on.then(|| self.lips()))
+    }
+
+    /// The x value of the distance curve: QP iterations under the controller, else steps.
+    fn x(&self) -> f64 {
+        match self.controller {
+            Controller::Manual => self.steps as f64,
+            Controller::Qp => self.qp_iterations as f64,
+        }
+    }
+
+    fn reset_history(&mut self) {
+        self.qp_iterations = 0;
+        self.qp_trust = QP_TRUST;
+        self.qp_status.clear();
         self.history.clear();
         if let Some(d) = self.distance() {
-            self.history.push((self.steps as f64, d));
+            self.history.push((self.x(), d));
         }
+    }
+
+    fn set_target(&mut self, t: Option<usize>) -> Option<Command> {
+        self.target = t.filter(|&i| i < N_TARGETS);
+        self.reset_history();
+        // The lip tube follows the target.
+        self.acoustics.then(|| self.acoustics_command(true))
     }
 
     /// Distance D (Eq. 4.5, cm) from the current posture to the target.
@@ -251,9 +348,31 @@ impl App {
                 }
                 self.perturbed = u.perturbed;
                 self.error = None;
+                let qp = u.qp;
                 self.last = Some(*u);
+                if let Some(q) = qp {
+                    // The controller's pattern becomes the manual one too (the bars show it).
+                    self.activations = q.activations;
+                    self.qp_iterations += 1;
+                    if !q.accepted {
+                        self.qp_trust *= 0.5;
+                    }
+                    let d = self.distance().unwrap_or(f64::INFINITY);
+                    self.qp_status = if d < QP_THRESHOLD {
+                        "threshold".into()
+                    } else if self.qp_trust < QP_MIN_TRUST {
+                        "no-progress".into()
+                    } else if q.accepted {
+                        format!("accepted ({} solves)", q.solves)
+                    } else {
+                        format!("rejected, trust {:.3}", self.qp_trust)
+                    };
+                    if d < QP_THRESHOLD || self.qp_trust < QP_MIN_TRUST {
+                        self.running = false;
+                    }
+                }
                 if let Some(d) = self.distance() {
-                    self.history.push((self.steps as f64, d));
+                    self.history.push((self.x(), d));
                 }
             }
             Reply::Error(e) => {
@@ -272,11 +391,12 @@ impl App {
             .map(|(n, a)| (n.to_string(), json!(a)))
             .collect();
         let last = self.last.as_ref();
-        json!({
+        let mut v = json!({
             "step": self.steps,
             "time_s": last.map(|u| u.snapshot.time),
             "mode": self.mode.name(),
-            "target": self.target.map(|i| GESTURES[i].name),
+            "target": self.target.map(target_name),
+            "controller": self.controller.name(),
             "distance_cm": self.distance(),
             "muscles": self.muscles.name(),
             "perturbed": self.perturbed,
@@ -284,6 +404,19 @@ impl App {
             "posture_cm": last.map(|u| u.snapshot.posture_cm.0),
             "jaw_angle_deg": last.map(|u| u.snapshot.jaw_angle_deg),
             "newton_iterations": last.map(|u| u.newton_iterations),
-        })
+        });
+        if self.acoustics {
+            let ac = last.and_then(|u| u.acoustics.as_ref());
+            v["formants_hz"] = match ac {
+                Some(Ok(a)) => json!(a.formants_hz),
+                _ => serde_json::Value::Null,
+            };
+            v["acoustics_ms"] = json!(ac.and_then(|a| a.as_ref().ok()).map(|a| a.wall_ms));
+            v["lips"] = json!(self.lips());
+            if let Some(Err(e)) = ac {
+                v["acoustics_error"] = json!(e);
+            }
+        }
+        v
     }
 }

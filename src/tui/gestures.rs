@@ -27,3 +27,24 @@ pub const GESTURES: [Gesture; 5] = [
         act: "JO=0.4",
     },
 ];
+
+/// The targets `t` cycles through: the five demo gestures, then the five vowel targets of
+/// `data/targets/` (`control::targets::load_target`).
+pub const N_TARGETS: usize = GESTURES.len() + crate::control::targets::VOWELS.len();
+
+/// The vowel of target `i`, if it is one of the vowel targets.
+pub fn vowel(i: usize) -> Option<&'static str> {
+    i.checked_sub(GESTURES.len())
+        .and_then(|v| crate::control::targets::VOWELS.get(v).copied())
+}
+
+/// Display name of target `i`: the gesture's name or `vowel /a/`.
+pub fn target_name(i: usize) -> String {
+    match vowel(i) {
+        Some(v) => format!("vowel /{v}/"),
+        None => GESTURES
+            .get(i)
+            .map(|g| g.name.to_string())
+            .unwrap_or_default(),
+    }
+}

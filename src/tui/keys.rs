@@ -2,17 +2,22 @@
 use super::app::Action;
 use crossterm::event::{KeyCode, KeyEvent, KeyEventKind, KeyModifiers};
 
-pub const HELP: [(&str, &str); 13] = [
+pub const HELP: [(&str, &str); 15] = [
     (
         "space",
-        "one step (dynamic: dt = 5 ms; static: one equilibrium)",
+        "one step (dt = 5 ms / one equilibrium / one QP iteration)",
     ),
-    ("r", "run / pause continuous stepping"),
+    ("r", "run / pause (QP: until D < 0.05 cm or no progress)"),
     ("← →", "select a muscle unit"),
     ("+ −", "change its activation by 0.05 (clamped to [0, 1])"),
     ("0", "all activations to zero"),
     ("d", "toggle static / dynamic mode"),
-    ("t", "cycle the target gesture (demo gestures, not vowels)"),
+    (
+        "t",
+        "cycle the target: 5 demo gestures, vowels /a i u e o/, off",
+    ),
+    ("c", "controller: manual / QP"),
+    ("a", "acoustics on / off (formants, area function)"),
     ("m", "muscle set: all / extrinsic (others forced to 0)"),
     ("p", "apply / remove a 5 N downward force on the jaw"),
     ("?", "this help"),
@@ -39,6 +44,8 @@ pub fn action(k: &KeyEvent) -> Option<Action> {
         KeyCode::Char('d') => Action::ToggleMode,
         KeyCode::Char('t') => Action::CycleTarget,
         KeyCode::Char('m') => Action::ToggleMuscles,
+        KeyCode::Char('c') => Action::CycleController,
+        KeyCode::Char('a') => Action::ToggleAcoustics,
         KeyCode::Char('p') => Action::TogglePerturb,
         KeyCode::Char('?') | KeyCode::Char('h') => Action::ToggleHelp,
         KeyCode::Esc => Action::ToggleHelp,

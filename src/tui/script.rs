@@ -1,7 +1,7 @@
 //! Scripted mode: the same session without a terminal. One action per line, each resulting
 //! state printed as a JSON line, so sessions can be tested and replayed.
-use super::app::{Action, App, Mode, MuscleSet};
-use super::gestures::GESTURES;
+use super::app::{Action, App, Controller, Mode, MuscleSet};
+use super::gestures::{target_name, vowel, N_TARGETS};
 use super::worker::{Reply, Worker};
 use crate::error::{GlossaError, Result};
 use crate::muscle::units::{unit_index, UNIT_NAMES};
@@ -49,25 +49,32 @@ pub fn parse_line(line: &str) -> std::result::Result<Vec<Action>, String> {
         ["mode", "dynamic"] => one(Action::SetMode(Mode::Dynamic)),
         ["target", "off"] => one(Action::SetTarget(None)),
         ["target", t] => {
-            let n = GESTURES.len();
+            let n = N_TARGETS;
             let i = t
                 .parse::<usize>()
                 .ok()
                 .filter(|i| (1..=n).contains(i))
                 .map(|i| i - 1)
-                .or_else(|| GESTURES.iter().position(|g| g.name == *t))
-                .ok_or_else(|| format!("target '{t}': expected 1..={n} or off"))?;
+                .or_else(|| (0..n).find(|&i| vowel(i) == Some(t) || target_name(i) == *t))
+                .ok_or_else(|| {
+                    format!("target '{t}': expected 1..={n}, a vowel a i u e o, or off")
+                })?;
             one(Action::SetTarget(Some(i)))
         }
         ["muscles", "all"] => one(Action::SetMuscles(MuscleSet::All)),
         ["muscles", "extrinsic"] => one(Action::SetMuscles(MuscleSet::Extrinsic)),
+        ["controller", "manual"] => one(Action::SetController(Controller::Manual)),
+        ["controller", "qp"] => one(Action::SetController(Controller::Qp)),
+        ["acoustics", "on"] => one(Action::SetAcoustics(true)),
+        ["acoustics", "off"] => one(Action::SetAcoustics(false)),
         ["perturb", "on"] => one(Action::SetPerturb(true)),
         ["perturb", "off"] => one(Action::SetPerturb(false)),
         ["quit"] => one(Action::Quit),
         _ => Err(format!(
             "cannot read '{line}' (actions: select U, next, prev, set U V, inc, dec, zero, \
-                 step [N], mode static|dynamic, target 1..5|off, muscles all|extrinsic, \
-                 perturb on|off, quit)"
+                 step [N], mode static|dynamic, target 1..10|a|i|u|e|o|off, \
+                 muscles all|extrinsic, controller manual|qp, acoustics on|off, perturb on|off, \
+                 quit)"
         )),
     }
 }

@@ -1,6 +1,11 @@
 //! The simulation thread: owns the `Simulator`, answers commands with plain data (`Snapshot`,
 //! stats) so the UI thread can redraw while a solve runs.
-use super::gestures::GESTURES;
+use super::gestures::{GESTURES, N_TARGETS};
+use crate::acoustics::area3d::{neutral_lips, Extractor};
+use crate::acoustics::{formants, LipTable, TractOptions};
+use crate::control::qp::{self, QpOptions};
+use crate::control::targets::{load_target, VOWELS};
+use crate::control::ReachOptions;
 use crate::error::{GlossaError, Result};
 use crate::model::Model;
 use crate::muscle::units::{parse_activations, N_UNITS};
@@ -28,7 +33,39 @@ pub enum Command {
     },
     /// Rebuild the simulator with or without the jaw force, keeping the configuration.
     Perturb(bool),
+    /// One QP controller iteration (`qp::reach` with `max_iterations = 1`) from the current
+    /// state, the equilibrium of `act`, toward `target`.
+    Reach {
+        act: [f64; N_UNITS],
+        target: Box<Posture>,
+        enabled: [bool; N_UNITS],
+        trust: f64,
+    },
+    /// Acoustics off (`None`) or on with this lip tube (`"neutral"` or a vowel). When on, every
+    /// later state carries its formants and area function; the current state is analysed now.
+    Acoustics(Option<String>),
     Quit,
+}
+
+/// Formants and area function of one state (plain data).
+#[derive(Debug, Clone, Default)]
+pub struct Acoustics {
+    /// Lip tube used: `neutral` or a vowel.
+    pub lips: String,
+    pub formants_hz: Vec<f64>,
+    /// `[distance from glottis cm, area cm²]` per section, lip tube included.
+    pub profile: Vec<[f64; 2]>,
+    pub wall_ms: f64,
+}
+
+/// What one QP controller iteration did.
+#[derive(Debug, Clone, Copy)]
+pub struct QpStep {
+    /// The pattern now in force (the candidate if accepted, else the start).
+    pub activations: [f64; N_UNITS],
+    pub accepted: bool,
+    /// Static solves (finite-difference probes + the candidate).
+    pub solves: usize,
 }
 
 /// Static outlines for the midsagittal view (cm).
@@ -67,8 +104,12 @@ pub struct Update {
     pub wall_ms: f64,
     pub effects: Vec<EffectStats>,
     pub perturbed: bool,
-    /// True when this update answers a `Step` (false for a rebuild).
+    /// True when this update answers a `Step` or `Reach` (false for a rebuild).
     pub stepped: bool,
+    /// Present while acoustics is on (or an error message if the extraction failed).
+    pub acoustics: Option<std::result::Result<Acoustics, String>>,
+    /// Present when this update answers a `Reach`.
+    pub qp: Option<QpStep>,
 }
 
 #[derive(Debug, Clone)]
@@ -155,6 +196,10 @@ struct State {
     time: f64,
     dyn_state: Option<DynState>,
     perturbed: bool,
+    /// Lip tube while acoustics is on.
+    lips: Option<String>,
+    extractor: Extractor,
+    lip_table: LipTable,
 }
 
 fn update(
@@ -173,30 +218,69 @@ fn update(
         effects: sim.effect_stats().to_vec(),
         perturbed: st.perturbed,
         stepped,
+        acoustics: st.lips.as_ref().map(|l| analyse(sim, st, l)),
+        qp: None,
     }
+}
+
+/// Area function (3D extraction) and formants of the current state with lip tube `lips`.
+fn analyse(sim: &Simulator, st: &State, lips: &str) -> std::result::Result<Acoustics, String> {
+    let t = Instant::now();
+    let r = (|| -> Result<Acoustics> {
+        let tube = if lips == "neutral" {
+            neutral_lips(&st.lip_table)?
+        } else {
+            st.lip_table.get(lips)?
+        };
+        let af = st
+            .extractor
+            .extract_sim(sim)?
+            .area_function()?
+            .with_lips(&tube, 0.5)?;
+        let fm = formants(&af, &TractOptions::default());
+        Ok(Acoustics {
+            lips: lips.to_string(),
+            formants_hz: fm.iter().map(|f| f.freq_hz).collect(),
+            profile: af.profile_cm(),
+            wall_ms: 0.0,
+        })
+    })();
+    r.map(|mut a| {
+        a.wall_ms = t.elapsed().as_secs_f64() * 1e3;
+        a
+    })
+    .map_err(|e| e.to_string())
 }
 
 fn run(level: u32, rx: &Receiver<Command>, tx: &Sender<Reply>) -> Result<()> {
     let model = Model::default_model(level)?;
     let scene = Scene::from_model(&model);
+    let extractor = Extractor::new(&model);
     let mut sim = Simulator::new(model, &EffectOptions::default());
     let zero = [0.0; N_UNITS];
     let t0 = Instant::now();
     let first = sim.equilibrate(&zero, 0.0)?;
     let rest_ms = t0.elapsed().as_secs_f64() * 1e3;
     let rest_q = sim.q.clone();
-    let mut targets = Vec::with_capacity(GESTURES.len());
+    let lip_table = LipTable::builtin()?;
+    let mut targets = Vec::with_capacity(N_TARGETS);
     for g in &GESTURES {
         let act = parse_activations(g.act).map_err(GlossaError::Invalid)?;
         sim.q.clone_from(&rest_q);
         sim.equilibrate(&act, 0.0)?;
         targets.push(sim.posture());
     }
+    for v in VOWELS {
+        targets.push(load_target(v)?);
+    }
     sim.q = rest_q;
     let mut st = State {
         time: 0.0,
         dyn_state: None,
         perturbed: false,
+        lips: None,
+        extractor,
+        lip_table,
     };
     let initial = update(
         &sim,
@@ -226,6 +310,19 @@ fn run(level: u32, rx: &Receiver<Command>, tx: &Sender<Reply>) -> Result<()> {
                 st.dyn_state = None;
                 Reply::Update(Box::new(update(&sim, &st, &zero, (0, None, 0.0), false)))
             }
+            Command::Acoustics(lips) => {
+                st.lips = lips;
+                Reply::Update(Box::new(update(&sim, &st, &zero, (0, None, 0.0), false)))
+            }
+            Command::Reach {
+                act,
+                target,
+                enabled,
+                trust,
+            } => match reach_once(&mut sim, &mut st, &act, &target, enabled, trust) {
+                Ok(u) => Reply::Update(Box::new(u)),
+                Err(e) => Reply::Error(e.to_string()),
+            },
             Command::Step { act, dynamic } => match step(&mut sim, &mut st, &act, dynamic) {
                 Ok(u) => Reply::Update(Box::new(u)),
                 Err(e) => {
@@ -264,4 +361,40 @@ fn step(
     };
     let ms = t.elapsed().as_secs_f64() * 1e3;
     Ok(update(sim, st, act, (stats.0, stats.1, ms), true))
+}
+
+/// One QP iteration: `qp::reach` capped at one candidate simulation. The trust radius is the
+/// caller's (the app halves it after a rejected step, as `qp::reach` does internally).
+fn reach_once(
+    sim: &mut Simulator,
+    st: &mut State,
+    act: &[f64; N_UNITS],
+    target: &Posture,
+    enabled: [bool; N_UNITS],
+    trust: f64,
+) -> Result<Update> {
+    let t = Instant::now();
+    st.dyn_state = None;
+    let opts = QpOptions {
+        reach: ReachOptions {
+            max_iterations: 1,
+            threshold: 0.0,
+            enabled,
+        },
+        trust,
+        ..QpOptions::default()
+    };
+    let r = qp::reach(sim, target, act, &opts)?;
+    let accepted = r
+        .history
+        .last()
+        .is_some_and(|i| i.iteration > 0 && i.accepted);
+    let ms = t.elapsed().as_secs_f64() * 1e3;
+    let mut u = update(sim, st, &r.activations, (0, None, ms), true);
+    u.qp = Some(QpStep {
+        activations: r.activations,
+        accepted,
+        solves: r.solves,
+    });
+    Ok(u)
 }

@@ -1,6 +1,7 @@
 //! Panel 3: the distance D (Eq. 4.5) from the current posture to the target gesture, per step.
 use crate::tui::app::App;
-use crate::tui::gestures::GESTURES;
+use crate::tui::app::Controller;
+use crate::tui::gestures::{target_name, N_TARGETS};
 use ratatui::layout::Rect;
 use ratatui::style::{Color, Style};
 use ratatui::symbols::Marker;
@@ -11,7 +12,7 @@ pub fn render(f: &mut Frame, area: Rect, app: &App) {
     let Some(ti) = app.target else {
         let block = Block::bordered().title(" distance to target ");
         f.render_widget(
-            Paragraph::new("no target — press t to cycle the demo gestures\n(gestures, not the thesis's vowel targets)")
+            Paragraph::new("no target — press t to cycle the demo gestures\n(gestures, not the thesis's vowel targets), then the vowels /a i u e o/")
                 .block(block),
             area,
         );
@@ -19,12 +20,16 @@ pub fn render(f: &mut Frame, area: Rect, app: &App) {
     };
     let d = app.distance().unwrap_or(f64::NAN);
     let title = format!(
-        " D to gesture {}/{} {}: {:.3} cm ",
+        " D to target {}/{} {}: {:.3} cm ",
         ti + 1,
-        GESTURES.len(),
-        GESTURES[ti].name,
+        N_TARGETS,
+        target_name(ti),
         d
     );
+    let xlabel = match app.controller {
+        Controller::Manual => "step",
+        Controller::Qp => "QP iteration",
+    };
     let h = &app.history;
     let xmin = h.first().map(|p| p.0).unwrap_or(0.0);
     let xmax = h.last().map(|p| p.0).unwrap_or(1.0).max(xmin + 1.0);
@@ -38,7 +43,7 @@ pub fn render(f: &mut Frame, area: Rect, app: &App) {
         .block(Block::bordered().title(title))
         .x_axis(
             Axis::default()
-                .title("step")
+                .title(xlabel)
                 .bounds([xmin, xmax])
                 .labels([format!("{xmin:.0}"), format!("{xmax:.0}")]),
         )

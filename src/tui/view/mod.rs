@@ -1,5 +1,6 @@
 //! Drawing: layout, the five panels, the help overlay and the too-small message. Views only
 //! read the `App`; they never touch the engine.
+pub mod acoustics;
 pub mod bars;
 pub mod distance;
 pub mod help;
@@ -35,11 +36,23 @@ pub fn draw(f: &mut Frame, app: &App) {
     .areas(area);
     let [left, right] =
         Layout::horizontal([Constraint::Percentage(55), Constraint::Percentage(45)]).areas(main);
-    let [stats_area, dist_area] =
-        Layout::vertical([Constraint::Length(12), Constraint::Min(5)]).areas(right);
+    if app.acoustics {
+        let [stats_area, dist_area, ac_area] = Layout::vertical([
+            Constraint::Min(5),
+            Constraint::Min(5),
+            Constraint::Length(10),
+        ])
+        .areas(right);
+        stats::render(f, stats_area, app);
+        distance::render(f, dist_area, app);
+        acoustics::render(f, ac_area, app);
+    } else {
+        let [stats_area, dist_area] =
+            Layout::vertical([Constraint::Length(12), Constraint::Min(5)]).areas(right);
+        stats::render(f, stats_area, app);
+        distance::render(f, dist_area, app);
+    }
     midsagittal::render(f, left, app);
-    stats::render(f, stats_area, app);
-    distance::render(f, dist_area, app);
     bars::render(f, bars_area, app);
     status::render(f, status_area, app);
     if app.show_help {

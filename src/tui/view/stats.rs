@@ -1,7 +1,8 @@
 //! Panel 4: solver statistics — mode, simulated time, Newton iterations, residual, wall times,
 //! the active effects with calls and ms, and the UI's own frame time.
-use crate::tui::app::App;
+use crate::tui::app::{App, Controller};
 use ratatui::layout::Rect;
+use ratatui::style::{Color, Style};
 use ratatui::text::Line;
 use ratatui::widgets::{Block, Paragraph};
 use ratatui::Frame;
@@ -48,6 +49,15 @@ pub fn render(f: &mut Frame, area: Rect, app: &App) {
             }
         )),
     ];
+    if app.controller == Controller::Qp {
+        lines.push(Line::styled(
+            format!(
+                "controller QP  iteration {}  trust {:.3}  {}",
+                app.qp_iterations, app.qp_trust, app.qp_status
+            ),
+            Style::new().fg(Color::Yellow),
+        ));
+    }
     for e in u.effects.iter().filter(|e| e.calls > 0) {
         lines.push(Line::raw(format!(
             "  {:<20} {:>6} calls {:>8.1} ms",
