@@ -204,7 +204,7 @@ fn tui_controller_status_in_stats_status_and_distance() {
     let s = screen(&a, 120, 1, |f, a| view::status::render(f, f.area(), a));
     assert!(s.contains("static | QP | paused"), "{s}");
     let s = screen(&a, 70, 12, |f, a| view::stats::render(f, f.area(), a));
-    assert!(s.contains("controller QP  iteration 0"), "{s}");
+    assert!(s.contains("QP it 0  trust 0.200"), "{s}");
     let r = qp_update(&a, 0.1);
     a.on_reply(r);
     assert_eq!(
@@ -213,7 +213,7 @@ fn tui_controller_status_in_stats_status_and_distance() {
     );
     let s = screen(&a, 70, 12, |f, a| view::stats::render(f, f.area(), a));
     assert!(
-        s.contains("iteration 1") && s.contains("accepted (19 solves)"),
+        s.contains("QP it 1") && s.contains("accepted (19 solves)"),
         "{s}"
     );
     let s = screen(&a, 60, 12, |f, a| view::distance::render(f, f.area(), a));

@@ -50,13 +50,19 @@ pub fn render(f: &mut Frame, area: Rect, app: &App) {
         )),
     ];
     if app.controller == Controller::Qp {
+        let ms =
+            u.qp.map(|_| format!("{:.0} ms  ", u.wall_ms))
+                .unwrap_or_default();
         lines.push(Line::styled(
             format!(
-                "controller QP  iteration {}  trust {:.3}  {}",
+                "QP it {}  trust {:.3}  {ms}{}",
                 app.qp_iterations, app.qp_trust, app.qp_status
             ),
             Style::new().fg(Color::Yellow),
         ));
+    }
+    if let Some(Ok(a)) = u.acoustics.as_ref() {
+        lines.push(Line::raw(format!("acoustics {:.1} ms", a.wall_ms)));
     }
     for e in u.effects.iter().filter(|e| e.calls > 0) {
         lines.push(Line::raw(format!(
