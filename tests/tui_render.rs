@@ -116,6 +116,9 @@ fn tui_help_overlay_lists_keys() {
         "run / pause",
         "toggle static / dynamic",
         "5 N downward",
+        "controller: manual / QP",
+        "acoustics on / off",
+        "6-10 the vowels",
         "quit",
     ] {
         assert!(s.contains(k), "{k} missing\n{s}");
