@@ -1,7 +1,8 @@
 //! Panel 4: solver statistics — mode, simulated time, Newton iterations, residual, wall times,
 //! the active effects with calls and ms, and the UI's own frame time.
-use crate::tui::app::App;
+use crate::tui::app::{App, Controller};
 use ratatui::layout::Rect;
+use ratatui::style::{Color, Style};
 use ratatui::text::Line;
 use ratatui::widgets::{Block, Paragraph};
 use ratatui::Frame;
@@ -48,6 +49,21 @@ pub fn render(f: &mut Frame, area: Rect, app: &App) {
             }
         )),
     ];
+    if app.controller == Controller::Qp {
+        let ms =
+            u.qp.map(|_| format!("{:.0} ms  ", u.wall_ms))
+                .unwrap_or_default();
+        lines.push(Line::styled(
+            format!(
+                "QP it {}  trust {:.3}  {ms}{}",
+                app.qp_iterations, app.qp_trust, app.qp_status
+            ),
+            Style::new().fg(Color::Yellow),
+        ));
+    }
+    if let Some(Ok(a)) = u.acoustics.as_ref() {
+        lines.push(Line::raw(format!("acoustics {:.1} ms", a.wall_ms)));
+    }
     for e in u.effects.iter().filter(|e| e.calls > 0) {
         lines.push(Line::raw(format!(
             "  {:<20} {:>6} calls {:>8.1} ms",
