@@ -5,6 +5,8 @@ use std::process::ExitCode;
 pub mod acoustics;
 pub mod bench;
 pub mod corpus;
+pub mod evaluate;
+pub mod learn;
 pub mod mesh;
 pub mod muscles;
 pub mod pca;
@@ -49,6 +51,10 @@ pub enum Command {
     Study(study::StudyArgs),
     /// Reach a 12-point posture target by feedback error learning (thesis Fig. 4.4) or a QP inverse.
     Reach(reach::ReachArgs),
+    /// Learn the feedforward mapping (6-D PCA target → 18 activations, thesis §4.3) from simulations.
+    Learn(learn::LearnArgs),
+    /// Open-set evaluation of feedforward and integrated control (thesis §5.2–5.3, Fig. 5.7–5.10).
+    Evaluate(evaluate::EvaluateArgs),
 }
 
 pub fn main() -> ExitCode {
@@ -65,6 +71,8 @@ pub fn main() -> ExitCode {
         Command::Pca(a) => pca::run(a),
         Command::Study(a) => study::run_study(a),
         Command::Reach(a) => reach::run(a),
+        Command::Learn(a) => learn::run(a),
+        Command::Evaluate(a) => evaluate::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

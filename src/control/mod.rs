@@ -10,6 +10,8 @@ use crate::posture::Posture;
 use crate::sim::Simulator;
 
 pub mod feedback;
+pub mod integrated;
+pub mod network;
 pub mod qp;
 pub mod targets;
 
