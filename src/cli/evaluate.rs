@@ -96,6 +96,9 @@ pub fn run(args: &EvaluateArgs) -> Result<()> {
         },
         ..Default::default()
     };
+    // Baseline for scale: how far each target is from the rest posture (no control at all).
+    let rest_p = sim.posture();
+    let rest_d: Vec<f64> = targets.iter().map(|t| rest_p.distance(t)).collect();
     let (mut ff_d, mut ff_ms, mut in_d, mut in_ms) = (vec![], vec![], vec![], vec![]);
     let mut refined = 0;
     for t in &targets {
@@ -138,6 +141,7 @@ pub fn run(args: &EvaluateArgs) -> Result<()> {
                 "integrated": it,
                 "feedback": fbs,
                 "feedback_n_targets": fb_d.len(),
+                "rest": Summary::of(&rest_d, &[]),
                 "distribution_csv": csv_path.display().to_string(),
             })
         );
@@ -158,6 +162,7 @@ pub fn run(args: &EvaluateArgs) -> Result<()> {
                 s.ms_per_target
             )
         };
+        row("rest", &Summary::of(&rest_d, &[]));
         row("feedforward", &ff);
         row("integrated", &it);
         if let Some(s) = &fbs {

@@ -120,7 +120,12 @@ impl Summary {
             within_0_25: d.iter().filter(|&&x| x <= 0.25).count() as f64 / n,
             within_0_16: d.iter().filter(|&&x| x <= 0.16).count() as f64 / n,
             mean_cm: d.iter().sum::<f64>() / n,
-            ms_per_target: ms.iter().sum::<f64>() / ms.len().max(1) as f64,
+            // (An empty f64 sum is −0.0; report no timing as 0.)
+            ms_per_target: if ms.is_empty() {
+                0.0
+            } else {
+                ms.iter().sum::<f64>() / ms.len() as f64
+            },
         }
     }
 }
