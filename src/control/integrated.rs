@@ -90,13 +90,16 @@ pub fn reach(
     if d > threshold {
         let mut opts = fb.clone();
         opts.reach.threshold = threshold;
-        let r = feedback::reach(sim, pm, target, &a, &opts)?;
         out.refined = true;
-        out.iterations = r.iterations;
-        if r.distance_cm <= d {
-            out.activations = r.activations;
-            out.posture = r.posture;
-            out.distance_cm = r.distance_cm;
+        // A loop that fails outright leaves the feedforward pattern standing (one bad target
+        // must not end an evaluation of hundreds).
+        if let Ok(r) = feedback::reach(sim, pm, target, &a, &opts) {
+            out.iterations = r.iterations;
+            if r.distance_cm <= d {
+                out.activations = r.activations;
+                out.posture = r.posture;
+                out.distance_cm = r.distance_cm;
+            }
         }
         out.ms = t0.elapsed().as_secs_f64() * 1e3;
     }
