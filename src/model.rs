@@ -16,10 +16,51 @@ use std::sync::Arc;
 pub const BONE_DENSITY: f64 = 2000.0;
 
 #[derive(Debug, Clone, Copy, PartialEq)]
-enum Body {
+pub(crate) enum Body {
     Jaw,
     Hyoid,
     Fixed,
+}
+
+/// Points under construction: mesh nodes first, then body points, one per distinct (body,
+/// position) so that muscles sharing an attachment share its point.
+pub(crate) struct PointBuilder {
+    pub rest: Vec<Vector3<f64>>,
+    pub kinds: Vec<PointKind>,
+    pub mass: Vec<f64>,
+    index: Vec<(Body, Vector3<f64>, usize)>,
+}
+
+impl PointBuilder {
+    pub(crate) fn new(rest: Vec<Vector3<f64>>, kinds: Vec<PointKind>, mass: Vec<f64>) -> Self {
+        PointBuilder {
+            rest,
+            kinds,
+            mass,
+            index: Vec::new(),
+        }
+    }
+
+    /// The point of `body` at rest position `x` (m), created on first use.
+    pub(crate) fn body_point(&mut self, body: Body, x: Vector3<f64>) -> usize {
+        if let Some(&(_, _, i)) = self
+            .index
+            .iter()
+            .find(|(b, y, _)| *b == body && (y - x).norm() < 1e-9)
+        {
+            return i;
+        }
+        let i = self.rest.len();
+        self.rest.push(x);
+        self.kinds.push(match body {
+            Body::Jaw => PointKind::Jaw,
+            Body::Hyoid => PointKind::Hyoid,
+            Body::Fixed => PointKind::Fixed,
+        });
+        self.mass.push(0.0);
+        self.index.push((body, x, i));
+        i
+    }
 }
 
 pub struct Model {
@@ -130,59 +171,16 @@ impl Model {
                 mass[n] += rho * e.volume / 8.0;
             }
         }
-        let mut rest = tongue.mesh.nodes.clone();
-        // Body points.
-        let mut body_index: Vec<(Body, Vector3<f64>, usize)> = Vec::new();
-        let mut add_body_point = |body: Body,
-                                  x: Vector3<f64>,
-                                  rest: &mut Vec<Vector3<f64>>,
-                                  kinds: &mut Vec<PointKind>,
-                                  mass: &mut Vec<f64>|
-         -> usize {
-            if let Some(&(_, _, i)) = body_index
-                .iter()
-                .find(|(b, y, _)| *b == body && (y - x).norm() < 1e-9)
-            {
-                return i;
-            }
-            let i = rest.len();
-            rest.push(x);
-            kinds.push(match body {
-                Body::Jaw => PointKind::Jaw,
-                Body::Hyoid => PointKind::Hyoid,
-                Body::Fixed => PointKind::Fixed,
-            });
-            mass.push(0.0);
-            body_index.push((body, x, i));
-            i
-        };
+        let mut pb = PointBuilder::new(tongue.mesh.nodes.clone(), kinds, mass);
         let jw = &speaker.jaw;
         let jaw_mass = BONE_DENSITY * jw.volume * 1e-6;
-        let jaw_com = add_body_point(
-            Body::Jaw,
-            v2(jw.centre_of_mass, 0.0),
-            &mut rest,
-            &mut kinds,
-            &mut mass,
-        );
-        mass[jaw_com] = jaw_mass;
+        let jaw_com = pb.body_point(Body::Jaw, v2(jw.centre_of_mass, 0.0));
+        pb.mass[jaw_com] = jaw_mass;
         let hy = &speaker.hyoid;
         let hyoid_mass = BONE_DENSITY * hy.volume * 1e-6;
-        let hyoid_com = add_body_point(
-            Body::Hyoid,
-            v2(hy.position, 0.0),
-            &mut rest,
-            &mut kinds,
-            &mut mass,
-        );
-        mass[hyoid_com] = hyoid_mass;
-        let incisor = add_body_point(
-            Body::Jaw,
-            v2(jw.incisor, 0.0),
-            &mut rest,
-            &mut kinds,
-            &mut mass,
-        );
+        let hyoid_com = pb.body_point(Body::Hyoid, v2(hy.position, 0.0));
+        pb.mass[hyoid_com] = hyoid_mass;
+        let incisor = pb.body_point(Body::Jaw, v2(jw.incisor, 0.0));
         // Muscle fibres.
         let mut units: Vec<Vec<Fibre>> = vec![Vec::new(); N_UNITS];
         for ms in &speaker.muscles {
@@ -231,27 +229,15 @@ impl Model {
                                         terms: tongue.embed(s, r, w),
                                     });
                                 }
-                                PathPoint::Jaw(xy) => pts.push(FibrePoint::at(add_body_point(
-                                    Body::Jaw,
-                                    v2(xy, z),
-                                    &mut rest,
-                                    &mut kinds,
-                                    &mut mass,
-                                ))),
-                                PathPoint::Hyoid(xy) => pts.push(FibrePoint::at(add_body_point(
-                                    Body::Hyoid,
-                                    v2(xy, z),
-                                    &mut rest,
-                                    &mut kinds,
-                                    &mut mass,
-                                ))),
-                                PathPoint::Fixed(xy) => pts.push(FibrePoint::at(add_body_point(
-                                    Body::Fixed,
-                                    v2(xy, z),
-                                    &mut rest,
-                                    &mut kinds,
-                                    &mut mass,
-                                ))),
+                                PathPoint::Jaw(xy) => {
+                                    pts.push(FibrePoint::at(pb.body_point(Body::Jaw, v2(xy, z))))
+                                }
+                                PathPoint::Hyoid(xy) => {
+                                    pts.push(FibrePoint::at(pb.body_point(Body::Hyoid, v2(xy, z))))
+                                }
+                                PathPoint::Fixed(xy) => {
+                                    pts.push(FibrePoint::at(pb.body_point(Body::Fixed, v2(xy, z))))
+                                }
                             }
                         }
                         copies.push(pts);
@@ -273,9 +259,9 @@ impl Model {
             centre: v2(jw.hinge, 0.0),
         };
         let points = Points {
-            rest,
-            kind: kinds,
-            mass,
+            rest: pb.rest,
+            kind: pb.kinds,
+            mass: pb.mass,
             hinge,
             layout,
         };

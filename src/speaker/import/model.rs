@@ -15,7 +15,7 @@
 use super::tongue::{centroid, load_artisynth_tongue, ImportedTongue};
 use crate::error::{GlossaError, Result};
 use crate::fem::hex8::Hex8Ref;
-use crate::model::{Model, BONE_DENSITY};
+use crate::model::{Body, Model, PointBuilder, BONE_DENSITY};
 use crate::muscle::effect::{Fibre, FibrePoint};
 use crate::muscle::units::{unit_index, N_UNITS};
 use crate::speaker::anatomy::{PathPoint, Speaker};
@@ -117,13 +117,6 @@ fn by_arc_length(path: &[usize], x: &[Vector3<f64>], k: usize) -> Vec<usize> {
     out
 }
 
-#[derive(Debug, Clone, Copy, PartialEq)]
-enum Body {
-    Jaw,
-    Hyoid,
-    Fixed,
-}
-
 /// The ArtiSynth tongue in `dir` with `speaker`'s jaw, hyoid, material and walls (see the module
 /// doc for where the bones go). Fibres of units without ArtiSynth bundles (JO, JC) come from the
 /// speaker, translated like the bones; the speaker's own tongue muscles are not used.
@@ -180,59 +173,17 @@ pub fn model_from_imported(t: &ImportedTongue, speaker: &Speaker) -> Result<Mode
             mass[n] += rho * e.volume / 8.0;
         }
     }
-    let mut rest = mesh.nodes.clone();
-    let mut body_index: Vec<(Body, Vector3<f64>, usize)> = Vec::new();
-    let mut add = |body: Body,
-                   x: Vector3<f64>,
-                   rest: &mut Vec<Vector3<f64>>,
-                   kinds: &mut Vec<PointKind>,
-                   mass: &mut Vec<f64>|
-     -> usize {
-        if let Some(&(_, _, i)) = body_index
-            .iter()
-            .find(|(b, y, _)| *b == body && (y - x).norm() < 1e-9)
-        {
-            return i;
-        }
-        let i = rest.len();
-        rest.push(x);
-        kinds.push(match body {
-            Body::Jaw => PointKind::Jaw,
-            Body::Hyoid => PointKind::Hyoid,
-            Body::Fixed => PointKind::Fixed,
-        });
-        mass.push(0.0);
-        body_index.push((body, x, i));
-        i
-    };
+    let mut pb = PointBuilder::new(mesh.nodes.clone(), kinds, mass);
     let v = |p: [f64; 2], z: f64| Vector3::new(p[0], p[1], z) * CM;
     let jw = &speaker.jaw;
     let jaw_mass = BONE_DENSITY * jw.volume * 1e-6;
-    let jaw_com = add(
-        Body::Jaw,
-        v(bp.jaw(jw.centre_of_mass), 0.0),
-        &mut rest,
-        &mut kinds,
-        &mut mass,
-    );
-    mass[jaw_com] = jaw_mass;
+    let jaw_com = pb.body_point(Body::Jaw, v(bp.jaw(jw.centre_of_mass), 0.0));
+    pb.mass[jaw_com] = jaw_mass;
     let hy = &speaker.hyoid;
     let hyoid_mass = BONE_DENSITY * hy.volume * 1e-6;
-    let hyoid_com = add(
-        Body::Hyoid,
-        v(bp.hyoid(hy.position), 0.0),
-        &mut rest,
-        &mut kinds,
-        &mut mass,
-    );
-    mass[hyoid_com] = hyoid_mass;
-    let incisor = add(
-        Body::Jaw,
-        v(bp.jaw(jw.incisor), 0.0),
-        &mut rest,
-        &mut kinds,
-        &mut mass,
-    );
+    let hyoid_com = pb.body_point(Body::Hyoid, v(bp.hyoid(hy.position), 0.0));
+    pb.mass[hyoid_com] = hyoid_mass;
+    let incisor = pb.body_point(Body::Jaw, v(bp.jaw(jw.incisor), 0.0));
 
     // Fibres: each ArtiSynth chain with a unit, along its nodes. A chain whose end lies outside
     // the mesh (STY: the styloid process) is pinned there to the skull at the speaker's SG
@@ -259,7 +210,7 @@ pub fn model_from_imported(t: &ImportedTongue, speaker: &Speaker) -> Result<Mode
             // Same side as the chain, at the styloid's sagittal position.
             let z = 0.5 * (first.z + last.z);
             let anchor = Vector3::new(s.x, s.y, z);
-            let p = add(Body::Fixed, anchor, &mut rest, &mut kinds, &mut mass);
+            let p = pb.body_point(Body::Fixed, anchor);
             if (first - anchor).norm() < (last - anchor).norm() {
                 pts.insert(0, FibrePoint::at(p));
             } else {
@@ -300,9 +251,7 @@ pub fn model_from_imported(t: &ImportedTongue, speaker: &Speaker) -> Result<Mode
                             )))
                         }
                     };
-                    pts.push(FibrePoint::at(add(
-                        body, x, &mut rest, &mut kinds, &mut mass,
-                    )));
+                    pts.push(FibrePoint::at(pb.body_point(body, x)));
                 }
                 copies.push(pts);
             }
@@ -328,9 +277,9 @@ pub fn model_from_imported(t: &ImportedTongue, speaker: &Speaker) -> Result<Mode
         centre: v(bp.jaw(jw.hinge), 0.0),
     };
     let points = Points {
-        rest,
-        kind: kinds,
-        mass,
+        rest: pb.rest,
+        kind: pb.kinds,
+        mass: pb.mass,
         hinge,
         layout,
     };
