@@ -11,10 +11,8 @@ use glossa::control::targets::parse_target_csv;
 use glossa::control::{settle, ReachOptions, StopReason};
 use glossa::muscle::units::{parse_activations, N_UNITS};
 use glossa::posture::corpus::solve_record;
-use glossa::posture::fits::{coords6, fit_all, rest_equilibrium, Workers};
-use glossa::posture::model_file::{PostureModel, Provenance, Tag, MODEL_FORMAT, MODEL_VERSION};
-use glossa::posture::pca::Pca;
-use glossa::posture::workspace::build_all;
+use glossa::posture::fits::Workers;
+use glossa::posture::model_file::{PostureModel, Tag};
 use glossa::posture::Posture;
 use glossa::sim::Simulator;
 use std::path::PathBuf;
@@ -34,36 +32,7 @@ fn build_model() -> PostureModel {
     let w = Workers::new(1, 2).unwrap();
     let idx: Vec<u64> = (0..N_CORPUS).collect();
     let recs = w.map(&idx, |sim, &i| solve_record(sim, 7, i));
-    let data: Vec<[f64; 24]> = recs
-        .iter()
-        .filter(|r| r.status.converged())
-        .map(|r| r.pos)
-        .collect();
-    let pca = Pca::fit(&data).unwrap();
-    let err = pca.reconstruction_error(&data, 6);
-    let (rest_posture, rest_coords) = {
-        let mut sim = w.sim();
-        rest_equilibrium(&mut sim).unwrap();
-        (sim.posture(), coords6(&pca, &sim))
-    };
-    let fits = fit_all(&w, &pca).unwrap();
-    let workspaces = build_all(&w, &pca, &fits).unwrap();
-    PostureModel {
-        format: MODEL_FORMAT.into(),
-        version: MODEL_VERSION,
-        tag: tag(),
-        provenance: Provenance {
-            corpus_seed: 7,
-            corpus_records: N_CORPUS,
-            postures_used: data.len() as u64,
-            reconstruction_error_cm: err,
-        },
-        pca,
-        rest_posture,
-        rest_coords,
-        fits,
-        workspaces,
-    }
+    PostureModel::build(&w, &recs, tag(), 7).unwrap()
 }
 
 /// The shared small posture model (built once, cached on disk across runs).

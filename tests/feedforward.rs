@@ -12,10 +12,8 @@ use glossa::control::network::{Network, TrainOptions};
 use glossa::control::{settle, ReachOptions};
 use glossa::muscle::units::N_UNITS;
 use glossa::posture::corpus::{parse_lines, solve_record, Record, SplitMix64};
-use glossa::posture::fits::{coords6, fit_all, rest_equilibrium, Workers};
-use glossa::posture::model_file::{PostureModel, Provenance, Tag, MODEL_FORMAT, MODEL_VERSION};
-use glossa::posture::pca::Pca;
-use glossa::posture::workspace::build_all;
+use glossa::posture::fits::Workers;
+use glossa::posture::model_file::{PostureModel, Tag};
 use std::path::PathBuf;
 use std::sync::OnceLock;
 
@@ -56,36 +54,7 @@ fn records() -> &'static Vec<Record> {
 
 fn build_model(recs: &[Record]) -> PostureModel {
     let w = Workers::new(1, 2).unwrap();
-    let data: Vec<[f64; 24]> = recs
-        .iter()
-        .filter(|r| r.status.converged())
-        .map(|r| r.pos)
-        .collect();
-    let pca = Pca::fit(&data).unwrap();
-    let err = pca.reconstruction_error(&data, 6);
-    let (rest_posture, rest_coords) = {
-        let mut sim = w.sim();
-        rest_equilibrium(&mut sim).unwrap();
-        (sim.posture(), coords6(&pca, &sim))
-    };
-    let fits = fit_all(&w, &pca).unwrap();
-    let workspaces = build_all(&w, &pca, &fits).unwrap();
-    PostureModel {
-        format: MODEL_FORMAT.into(),
-        version: MODEL_VERSION,
-        tag: tag(),
-        provenance: Provenance {
-            corpus_seed: 7,
-            corpus_records: N_CORPUS,
-            postures_used: data.len() as u64,
-            reconstruction_error_cm: err,
-        },
-        pca,
-        rest_posture,
-        rest_coords,
-        fits,
-        workspaces,
-    }
+    PostureModel::build(&w, recs, tag(), 7).unwrap()
 }
 
 /// The small posture model (same file name and contents as tests/control.rs's cache).

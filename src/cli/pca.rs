@@ -4,10 +4,9 @@
 use crate::error::{GlossaError, Result};
 use crate::muscle::units::UNIT_NAMES;
 use crate::posture::corpus::read_corpus;
-use crate::posture::fits::{coords6, fit_all, rest_equilibrium, Workers};
-use crate::posture::model_file::{PostureModel, Provenance, Tag, MODEL_FORMAT, MODEL_VERSION};
-use crate::posture::pca::{to_pca_vector, Pca};
-use crate::posture::workspace::build_all;
+use crate::posture::fits::Workers;
+use crate::posture::model_file::{PostureModel, Tag};
+use crate::posture::pca::Pca;
 use clap::Args;
 use serde_json::json;
 use std::path::PathBuf;
@@ -62,37 +61,12 @@ pub fn run(args: &PcaArgs) -> Result<()> {
             .jobs
             .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
         let w = Workers::new(meta.level, jobs)?;
-        let (rest_posture, rest_coords) = {
-            let mut sim = w.sim();
-            rest_equilibrium(&mut sim)?;
-            (sim.posture(), coords6(&pca, &sim))
+        let tag = Tag {
+            speaker: meta.speaker.clone(),
+            level: meta.level,
+            material: meta.material.clone(),
         };
-        debug_assert_eq!(
-            pca.project_vec(&to_pca_vector(&rest_posture), 6),
-            rest_coords.to_vec()
-        );
-        let fits = fit_all(&w, &pca)?;
-        let workspaces = build_all(&w, &pca, &fits)?;
-        let m = PostureModel {
-            format: MODEL_FORMAT.into(),
-            version: MODEL_VERSION,
-            tag: Tag {
-                speaker: meta.speaker.clone(),
-                level: meta.level,
-                material: meta.material.clone(),
-            },
-            provenance: Provenance {
-                corpus_seed: meta.seed,
-                corpus_records: recs.len() as u64,
-                postures_used: data.len() as u64,
-                reconstruction_error_cm: err,
-            },
-            pca: pca.clone(),
-            rest_posture,
-            rest_coords,
-            fits,
-            workspaces,
-        };
+        let m = PostureModel::build(&w, &recs, tag, meta.seed)?;
         let out = args.out.clone().unwrap_or_else(|| {
             PathBuf::from(format!("target/posture/default-level{}.json", meta.level))
         });

@@ -49,6 +49,48 @@ pub struct PostureModel {
 }
 
 impl PostureModel {
+    /// Build the whole posture model from corpus records (thesis §4.1–4.2.2): PCA of the
+    /// converged postures, the rest equilibrium's coordinates, the Eq. 4.4 fits and the reference
+    /// workspaces, solved on `workers`. Returns the model and the PCA itself.
+    pub fn build(
+        workers: &crate::posture::fits::Workers,
+        recs: &[crate::posture::corpus::Record],
+        tag: Tag,
+        corpus_seed: u64,
+    ) -> Result<PostureModel> {
+        use crate::posture::fits::{coords6, fit_all, rest_equilibrium};
+        let data: Vec<[f64; 24]> = recs
+            .iter()
+            .filter(|r| r.status.converged())
+            .map(|r| r.pos)
+            .collect();
+        let pca = Pca::fit(&data)?;
+        let err = pca.reconstruction_error(&data, 6);
+        let (rest_posture, rest_coords) = {
+            let mut sim = workers.sim();
+            rest_equilibrium(&mut sim)?;
+            (sim.posture(), coords6(&pca, &sim))
+        };
+        let fits = fit_all(workers, &pca)?;
+        let workspaces = crate::posture::workspace::build_all(workers, &pca, &fits)?;
+        Ok(PostureModel {
+            format: MODEL_FORMAT.into(),
+            version: MODEL_VERSION,
+            tag,
+            provenance: Provenance {
+                corpus_seed,
+                corpus_records: recs.len() as u64,
+                postures_used: data.len() as u64,
+                reconstruction_error_cm: err,
+            },
+            pca,
+            rest_posture,
+            rest_coords,
+            fits,
+            workspaces,
+        })
+    }
+
     /// Write pretty JSON (via a temporary file and rename).
     pub fn save(&self, path: &Path) -> Result<()> {
         if let Some(d) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
