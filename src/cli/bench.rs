@@ -20,6 +20,10 @@ pub struct BenchArgs {
     /// + contact) on the /i/-like closure.
     #[arg(long)]
     pub effects: bool,
+    /// Also time the acoustics: one transfer function and formant extraction (80 sections ×
+    /// 1024 frequencies) and one area-function extraction of the 3D model.
+    #[arg(long)]
+    pub acoustics: bool,
     /// Also benchmark the imported ArtiSynth tongue found in this folder.
     #[arg(long)]
     pub artisynth: Option<std::path::PathBuf>,
@@ -165,8 +169,14 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     } else {
         Value::Null
     };
+    let acoustics = if args.acoustics {
+        json!({"tube": crate::acoustics::bench::bench(), "area_function": crate::acoustics::area3d::bench::bench()})
+    } else {
+        Value::Null
+    };
     let out = json!({
         "effects": effects,
+        "acoustics": acoustics,
         "artisynth": artisynth,
         "static_equilibrium_ms": first["static_equilibrium_ms"],
         "dynamic_step_ms": first["dynamic_step_ms"],
@@ -176,6 +186,9 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     if args.json {
         println!("{out}");
     } else {
+        if !out["acoustics"].is_null() {
+            println!("acoustics: {}", out["acoustics"]);
+        }
         if let Some(rows) = out["effects"].as_array() {
             for r in rows {
                 println!(
