@@ -31,6 +31,44 @@ pub(crate) struct PointBuilder {
     index: Vec<(Body, Vector3<f64>, usize)>,
 }
 
+/// Node kinds, the DOF layout (free nodes 3 each, then θ, then the hyoid's 3 translations) and
+/// lumped node masses (each element's mass split equally over its 8 nodes).
+pub(crate) fn node_points(
+    n_nodes: usize,
+    elements: &[Hex8Ref],
+    density: f64,
+    kind_of: impl Fn(usize) -> PointKind,
+) -> (Vec<PointKind>, DofLayout, Vec<f64>) {
+    let mut kinds = Vec::with_capacity(n_nodes);
+    let mut n_free = 0;
+    for n in 0..n_nodes {
+        let k = match kind_of(n) {
+            PointKind::Free { .. } => {
+                n_free += 1;
+                PointKind::Free {
+                    dof: 3 * (n_free - 1),
+                }
+            }
+            k => k,
+        };
+        kinds.push(k);
+    }
+    let jaw_dof = 3 * n_free;
+    let hyoid_dof = jaw_dof + 1;
+    let layout = DofLayout {
+        n_dofs: hyoid_dof + 3,
+        jaw: Some(jaw_dof),
+        hyoid: Some(hyoid_dof),
+    };
+    let mut mass = vec![0.0; n_nodes];
+    for e in elements {
+        for &n in &e.nodes {
+            mass[n] += density * e.volume / 8.0;
+        }
+    }
+    (kinds, layout, mass)
+}
+
 impl PointBuilder {
     pub(crate) fn new(rest: Vec<Vector3<f64>>, kinds: Vec<PointKind>, mass: Vec<f64>) -> Self {
         PointBuilder {
@@ -141,36 +179,16 @@ impl Model {
         let tongue_volume: f64 = elements.iter().map(|e| e.volume).sum();
         // Node kinds: GG origin (r = 0) on the jaw; floor nodes near the hyoid on the hyoid.
         let [h0, h1] = speaker.tongue.hyoid_attachment;
-        let mut kinds = Vec::with_capacity(n_nodes);
-        let mut n_free = 0;
-        for n in 0..n_nodes {
+        let (kinds, layout, mass) = node_points(n_nodes, &elements, speaker.tongue.density, |n| {
             let [s, r, _] = tongue.param(n);
-            let k = if r == 0.0 {
+            if r == 0.0 {
                 PointKind::Jaw
             } else if s >= 1.0 - 1e-12 && r >= h0 - 1e-9 && r <= h1 + 1e-9 {
                 PointKind::Hyoid
             } else {
-                n_free += 1;
-                PointKind::Free {
-                    dof: 3 * (n_free - 1),
-                }
-            };
-            kinds.push(k);
-        }
-        let jaw_dof = 3 * n_free;
-        let hyoid_dof = jaw_dof + 1;
-        let layout = DofLayout {
-            n_dofs: hyoid_dof + 3,
-            jaw: Some(jaw_dof),
-            hyoid: Some(hyoid_dof),
-        };
-        let mut mass = vec![0.0; n_nodes];
-        let rho = speaker.tongue.density;
-        for e in &elements {
-            for &n in &e.nodes {
-                mass[n] += rho * e.volume / 8.0;
+                PointKind::Free { dof: 0 }
             }
-        }
+        });
         let mut pb = PointBuilder::new(tongue.mesh.nodes.clone(), kinds, mass);
         let jw = &speaker.jaw;
         let jaw_mass = BONE_DENSITY * jw.volume * 1e-6;

@@ -60,6 +60,21 @@ pub enum Command {
     Evaluate(evaluate::EvaluateArgs),
 }
 
+/// Non-zero activations as `GGp=0.2 MH=0.1`, or `none`.
+pub fn format_activations(act: &[f64; crate::muscle::units::N_UNITS]) -> String {
+    let active: Vec<String> = crate::muscle::units::UNIT_NAMES
+        .iter()
+        .zip(act.iter())
+        .filter(|(_, a)| **a > 0.0)
+        .map(|(n, a)| format!("{n}={a}"))
+        .collect();
+    if active.is_empty() {
+        "none".into()
+    } else {
+        active.join(" ")
+    }
+}
+
 /// Print a 12-point posture as the text commands do (cm, tip → root, then the lower incisor).
 pub fn print_posture(posture: &crate::posture::Posture) {
     println!("posture (cm), tip → root, then lower incisor:");

@@ -103,19 +103,9 @@ pub fn run(args: &RunArgs) -> Result<()> {
     );
     let effects: Vec<String> = sim.effect_stats().iter().map(|e| e.name.clone()).collect();
     println!("effects: {}", effects.join(", "));
-    let active: Vec<String> = UNIT_NAMES
-        .iter()
-        .zip(rep.activations.iter())
-        .filter(|(_, a)| **a > 0.0)
-        .map(|(n, a)| format!("{n}={a}"))
-        .collect();
     println!(
         "activations at the end: {}",
-        if active.is_empty() {
-            "none".into()
-        } else {
-            active.join(" ")
-        }
+        super::format_activations(&rep.activations)
     );
     super::print_posture(&posture);
     println!("jaw opening: {:+.3}°", sim.jaw_angle_deg());

@@ -197,20 +197,7 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
             sim.model.elements.len(),
             args.mode
         );
-        let active: Vec<String> = UNIT_NAMES
-            .iter()
-            .zip(act.iter())
-            .filter(|(_, a)| **a > 0.0)
-            .map(|(n, a)| format!("{n}={a}"))
-            .collect();
-        println!(
-            "activations: {}",
-            if active.is_empty() {
-                "none".into()
-            } else {
-                active.join(" ")
-            }
-        );
+        println!("activations: {}", super::format_activations(&act));
         super::print_posture(&posture);
         println!("jaw opening: {:+.3}°", sim.jaw_angle_deg());
         println!("solver: {iterations} iterations, residual {residual:.2e}, {wall_ms:.1} ms");

@@ -16,7 +16,7 @@
 //!   V_t onto the span of all V_i, instead of Eq. 4.7's projection onto each V_i alone, which
 //!   counts the shared part of correlated units (GGp, GGm, MH) several times and stalls.
 use super::qp::box_qp;
-use super::{probe, settle, Iterate, ReachOptions, ReachResult, StopReason};
+use super::{probe, try_candidate, Iterate, ReachOptions, ReachResult, StopReason};
 use crate::error::Result;
 use crate::muscle::units::N_UNITS;
 use crate::posture::model_file::{PostureModel, K};
@@ -240,27 +240,14 @@ pub fn reach(
             }
             iterations += 1;
             solves += 1;
-            let q_prev = sim.q.clone();
-            let trial = settle(sim, &a, &a_new);
-            let (pn, dn) = match trial {
-                Ok(pn) => (pn, pn.distance(target)),
-                Err(_) => (p, f64::INFINITY),
-            };
-            let accepted = dn < d;
-            history.push(Iterate {
-                iteration: iterations,
-                activations: a_new,
-                posture: pn,
-                distance_cm: if dn.is_finite() { dn } else { -1.0 },
-                accepted,
-            });
+            let (pn, dn, accepted) =
+                try_candidate(sim, &a, &a_new, target, p, d, iterations, &mut history);
             if accepted {
                 a = a_new;
                 p = pn;
                 d = dn;
                 continue 'outer;
             }
-            sim.q = q_prev;
             counter += 1;
             // Adjuster on failure: the smallest non-zero effective Δa is set to 0.
             if let Some(u) = (0..N_UNITS)

@@ -87,6 +87,39 @@ impl Default for ReachOptions {
     }
 }
 
+/// One candidate of a controller: settle `a_new` from the current equilibrium of `a`, record it
+/// in `history`, and return its posture and distance (∞ if it could not be solved; then the
+/// posture is `p`). A rejected candidate (D not below `d`) leaves the state as it was.
+#[allow(clippy::too_many_arguments)]
+pub fn try_candidate(
+    sim: &mut Simulator,
+    a: &[f64; N_UNITS],
+    a_new: &[f64; N_UNITS],
+    target: &Posture,
+    p: Posture,
+    d: f64,
+    iteration: usize,
+    history: &mut Vec<Iterate>,
+) -> (Posture, f64, bool) {
+    let q_prev = sim.q.clone();
+    let (pn, dn) = match settle(sim, a, a_new) {
+        Ok(pn) => (pn, pn.distance(target)),
+        Err(_) => (p, f64::INFINITY),
+    };
+    let accepted = dn < d;
+    history.push(Iterate {
+        iteration,
+        activations: *a_new,
+        posture: pn,
+        distance_cm: if dn.is_finite() { dn } else { -1.0 },
+        accepted,
+    });
+    if !accepted {
+        sim.q = q_prev;
+    }
+    (pn, dn, accepted)
+}
+
 /// Static equilibrium of `act`, warm-started from the current state (the previous equilibrium
 /// of pattern `from`). If Newton fails, a 4-step ramp from `from` to `act` is tried; if that fails
 /// too the state is restored and the error returned, so a caller can count it as a failure.

@@ -4,7 +4,7 @@
 //!   min |J Δa − (P_t − P)|² + λ |a + Δa|²   s.t.  0 ≤ a + Δa ≤ 1,  |Δa_i| ≤ δ,
 //! solved by projected Gauss–Seidel (exact coordinate minimisation of a convex box QP), then a
 //! backtracking line search on the true D (Eq. 4.5); repeated until D < TH or no step helps.
-use super::{probe, settle, Iterate, ReachOptions, ReachResult, StopReason};
+use super::{probe, try_candidate, Iterate, ReachOptions, ReachResult, StopReason};
 use crate::error::Result;
 use crate::muscle::units::N_UNITS;
 use crate::posture::pca::to_pca_vector;
@@ -135,19 +135,8 @@ pub fn reach(
                 std::array::from_fn(|u| (a[u] + t * step[u]).clamp(0.0, 1.0));
             iterations += 1;
             solves += 1;
-            let q_prev = sim.q.clone();
-            let (pn, dn) = match settle(sim, &a, &a_new) {
-                Ok(pn) => (pn, pn.distance(target)),
-                Err(_) => (p, f64::INFINITY),
-            };
-            let accepted = dn < d;
-            history.push(Iterate {
-                iteration: iterations,
-                activations: a_new,
-                posture: pn,
-                distance_cm: if dn.is_finite() { dn } else { -1.0 },
-                accepted,
-            });
+            let (pn, dn, accepted) =
+                try_candidate(sim, &a, &a_new, target, p, d, iterations, &mut history);
             if accepted {
                 a = a_new;
                 p = pn;
@@ -159,7 +148,6 @@ pub fn reach(
                 }
                 continue 'outer;
             }
-            sim.q = q_prev;
             t *= 0.5;
         }
         trust *= 0.5;

@@ -15,13 +15,13 @@
 use super::tongue::{centroid, load_artisynth_tongue, ImportedTongue};
 use crate::error::{GlossaError, Result};
 use crate::fem::hex8::Hex8Ref;
-use crate::model::{Body, Model, PointBuilder, BONE_DENSITY};
+use crate::model::{node_points, Body, Model, PointBuilder, BONE_DENSITY};
 use crate::muscle::effect::{Fibre, FibrePoint};
 use crate::muscle::units::{unit_index, N_UNITS};
 use crate::speaker::anatomy::{PathPoint, Speaker};
 use crate::speaker::mesher::CM;
 use crate::speaker::surfaces::{merge, sweep};
-use crate::system::points::{DofLayout, Hinge, PointKind, Points};
+use crate::system::points::{Hinge, PointKind, Points};
 use nalgebra::Vector3;
 use std::path::Path;
 use std::sync::Arc;
@@ -144,35 +144,15 @@ pub fn model_from_imported(t: &ImportedTongue, speaker: &Speaker) -> Result<Mode
     let bp = bone_placement(t, &speaker);
 
     // Node kinds: jaw attachments ride the jaw, hyoid attachments the hyoid, the rest are free.
-    let mut kinds = Vec::with_capacity(n_nodes);
-    let mut n_free = 0;
-    for n in 0..n_nodes {
-        let k = if t.jaw_nodes.contains(&n) {
+    let (kinds, layout, mass) = node_points(n_nodes, &elements, speaker.tongue.density, |n| {
+        if t.jaw_nodes.contains(&n) {
             PointKind::Jaw
         } else if t.hyoid_nodes.contains(&n) {
             PointKind::Hyoid
         } else {
-            n_free += 1;
-            PointKind::Free {
-                dof: 3 * (n_free - 1),
-            }
-        };
-        kinds.push(k);
-    }
-    let jaw_dof = 3 * n_free;
-    let hyoid_dof = jaw_dof + 1;
-    let layout = DofLayout {
-        n_dofs: hyoid_dof + 3,
-        jaw: Some(jaw_dof),
-        hyoid: Some(hyoid_dof),
-    };
-    let mut mass = vec![0.0; n_nodes];
-    let rho = speaker.tongue.density;
-    for e in &elements {
-        for &n in &e.nodes {
-            mass[n] += rho * e.volume / 8.0;
+            PointKind::Free { dof: 0 }
         }
-    }
+    });
     let mut pb = PointBuilder::new(mesh.nodes.clone(), kinds, mass);
     let v = |p: [f64; 2], z: f64| Vector3::new(p[0], p[1], z) * CM;
     let jw = &speaker.jaw;
