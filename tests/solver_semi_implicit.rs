@@ -97,3 +97,34 @@ fn semi_implicit_settles_on_the_static_equilibrium_with_contact() {
         "GGp 0.7 + MH 0.5 + JC 0.5, contact",
     );
 }
+
+/// The fast path's cached start factorisation (the passive step matrix at the rest state) is
+/// invisible in the results: a run on a warm cache built by another pattern's run is bitwise
+/// the run of a fresh simulator, and only the first run of a simulator (or one at another dt)
+/// factors at its first step.
+#[test]
+fn fast_path_start_cache_changes_no_result() {
+    let run = |s: &mut Simulator, a: &[f64; N_UNITS], dt: f64| -> (Vec<f64>, usize) {
+        s.q = s.rest_q();
+        s.equilibrate(&[0.0; N_UNITS], 0.0).unwrap();
+        s.stepping = StepOptions::semi_implicit();
+        let mut st = s.start_dynamic(a, 0.0).unwrap();
+        let first = s.step(&mut st, a, dt).unwrap().factorizations;
+        for _ in 1..20 {
+            s.step(&mut st, a, dt).unwrap();
+        }
+        (st.q.clone(), first)
+    };
+    let ggp = act(&[("GGp", 0.3)]);
+    let mix = act(&[("GGp", 0.2), ("MH", 0.1), ("SG", 0.2)]);
+    let new_sim = || Simulator::new(Model::default_model(1).unwrap(), &Default::default());
+    let mut warm = new_sim();
+    let (_, f0) = run(&mut warm, &ggp, 0.005);
+    assert_eq!(f0, 1, "a fresh simulator factors its start matrix");
+    let (q_warm, f1) = run(&mut warm, &mix, 0.005);
+    assert_eq!(f1, 0, "a later run from the rest state reuses it");
+    let (q_fresh, _) = run(&mut new_sim(), &mix, 0.005);
+    assert_eq!(q_warm, q_fresh, "warm and fresh runs differ");
+    let (_, f2) = run(&mut warm, &mix, 0.0025);
+    assert_eq!(f2, 1, "another dt needs its own start matrix");
+}

@@ -80,7 +80,18 @@ pub fn bench_level(level: u32) -> Result<Value> {
     sim.q = rest.clone();
     sim.equilibrate(&a, 0.0)?;
     let target = sim.posture();
-    let fast = time_dynamics(&mut sim, &rest, &a, StepOptions::semi_implicit(), &target)?;
+    // The lagged schemes start on a passive step matrix cached per start state and dt: a
+    // fresh simulator's first run factors it (cold), every later run from rest reuses it.
+    sim.dynamics.clear_start_cache();
+    let dyn_cold = time_dynamics(&mut sim, &rest, &a, StepOptions::semi_implicit(), &target)?;
+    let fast = time_dynamics_runs(
+        &mut sim,
+        &rest,
+        &a,
+        StepOptions::semi_implicit(),
+        &target,
+        5,
+    )?;
     let track = time_dynamics(
         &mut sim,
         &rest,
@@ -103,7 +114,10 @@ pub fn bench_level(level: u32) -> Result<Value> {
         "dynamic_step_ms": {"median": fast.median, "max": fast.max, "first": fast.first},
         "realtime_factor_dt5ms": fast.realtime,
         "realtime_factor_dt5ms_steady": fast.realtime_steady,
+        "realtime_factor_dt5ms_runs": {"runs": fast.runs, "min": fast.realtime_min, "max": fast.realtime_max},
         "dynamic_end_to_static_cm": fast.end_cm,
+        "dynamic_start_cache": "runs from the rest state reuse its factorised passive step matrix (cached per start state, time and dt); `dynamic_cold` is a fresh simulator's first run, which factors it",
+        "dynamic_cold": {"step_ms": {"median": dyn_cold.median, "first": dyn_cold.first}, "realtime_factor_dt5ms": dyn_cold.realtime, "end_to_static_cm": dyn_cold.end_cm},
         "dynamic_tracking": {"step_ms": {"median": track.median, "max": track.max, "first": track.first}, "realtime_factor_dt5ms": track.realtime, "realtime_factor_dt5ms_steady": track.realtime_steady, "end_to_static_cm": track.end_cm, "factorizations": track.factorizations},
         "dynamic_exact_newton": {"step_ms": {"median": exact.median, "max": exact.max}, "realtime_factor_dt5ms": exact.realtime, "end_to_static_cm": exact.end_cm},
     }))
@@ -147,6 +161,34 @@ struct DynTiming {
     end_cm: f64,
     /// Factorisations of the step matrix over the run.
     factorizations: usize,
+    /// Runs timed (the one with the median real-time factor is reported) and the range of their
+    /// real-time factors.
+    runs: usize,
+    realtime_min: f64,
+    realtime_max: f64,
+}
+
+/// [`time_dynamics`] repeated `runs` times (all from the same rest state): the run with the
+/// median real-time factor, with the range over all of them (one 200 ms run is ~10 ms of wall
+/// time on this VM, whose speed swings between runs).
+fn time_dynamics_runs(
+    sim: &mut Simulator,
+    rest: &[f64],
+    a: &[f64; N_UNITS],
+    opts: StepOptions,
+    target: &crate::posture::Posture,
+    runs: usize,
+) -> Result<DynTiming> {
+    let mut all = (0..runs.max(1))
+        .map(|_| time_dynamics(sim, rest, a, opts, target))
+        .collect::<Result<Vec<_>>>()?;
+    all.sort_by(|x, y| x.realtime.total_cmp(&y.realtime));
+    let (lo, hi) = (all[0].realtime, all[all.len() - 1].realtime);
+    let mut mid = all.swap_remove(all.len() / 2);
+    mid.runs = runs.max(1);
+    mid.realtime_min = lo;
+    mid.realtime_max = hi;
+    Ok(mid)
 }
 
 fn time_dynamics(
@@ -185,6 +227,9 @@ fn time_dynamics(
         realtime_steady: 195.0 / (total - first),
         end_cm: sim.posture().max_distance(target),
         factorizations,
+        runs: 1,
+        realtime_min: 200.0 / total,
+        realtime_max: 200.0 / total,
     })
 }
 
@@ -295,7 +340,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
                 None => "ArtiSynth tongue".to_string(),
             };
             println!(
-                "{name} ({} elements, {} dofs): static equilibrium median {:.2} ms (max {:.2}{}); {}: step median {:.2} ms (first {:.2}), {:.2}× real time at dt = 5 ms ({:.2}× after the first step), {:.4} cm from static after 200 ms; exact Newton {:.2}×",
+                "{name} ({} elements, {} dofs): static equilibrium median {:.2} ms (max {:.2}{}); {}: step median {:.2} ms (first {:.2}), {:.2}× real time at dt = 5 ms (median of {} runs from rest, {:.2}–{:.2}; {:.2}× after the first step), {:.4} cm from static after 200 ms; exact Newton {:.2}×",
                 l["elements"],
                 l["dofs"],
                 ms(&l["static_equilibrium_ms"]["median"]),
@@ -308,10 +353,21 @@ pub fn run(args: &BenchArgs) -> Result<()> {
                 ms(&l["dynamic_step_ms"]["median"]),
                 ms(&l["dynamic_step_ms"]["first"]),
                 ms(&l["realtime_factor_dt5ms"]),
+                l["realtime_factor_dt5ms_runs"]["runs"],
+                ms(&l["realtime_factor_dt5ms_runs"]["min"]),
+                ms(&l["realtime_factor_dt5ms_runs"]["max"]),
                 ms(&l["realtime_factor_dt5ms_steady"]),
                 ms(&l["dynamic_end_to_static_cm"]),
                 ms(&l["dynamic_exact_newton"]["realtime_factor_dt5ms"]),
             );
+            let c = &l["dynamic_cold"];
+            if c.is_object() {
+                println!(
+                    "  a fresh simulator's first run (factors the start step matrix): first step {:.2} ms, {:.2}× real time",
+                    ms(&c["step_ms"]["first"]),
+                    ms(&c["realtime_factor_dt5ms"]),
+                );
+            }
             let t = &l["dynamic_tracking"];
             if t.is_object() {
                 println!(
@@ -356,10 +412,18 @@ pub fn bench_artisynth(dir: &std::path::Path) -> Result<Value> {
     let target = sim.posture();
     // A failing run is part of what this benchmark measures on this mesh: it is reported in the
     // JSON (`dynamic_error`, null realtime factor) instead of discarding the static timings.
-    let (fast, dyn_err) =
-        match time_dynamics(&mut sim, &rest, &a, StepOptions::semi_implicit(), &target) {
-            Ok(t) => (Some(t), None),
-            Err(e) => (None, Some(e.to_string())),
+    // Cold (a fresh start-state factorisation) then warm, as for the fan meshes.
+    sim.dynamics.clear_start_cache();
+    let semi = StepOptions::semi_implicit();
+    let (cold, fast, dyn_err) =
+        match time_dynamics(&mut sim, &rest, &a, semi, &target).and_then(|c| {
+            Ok((
+                c,
+                time_dynamics_runs(&mut sim, &rest, &a, semi, &target, 3)?,
+            ))
+        }) {
+            Ok((c, f)) => (Some(c), Some(f), None),
+            Err(e) => (None, None, Some(e.to_string())),
         };
     let exact = time_dynamics(&mut sim, &rest, &a, StepOptions::default(), &target);
     Ok(json!({
@@ -375,7 +439,9 @@ pub fn bench_artisynth(dir: &std::path::Path) -> Result<Value> {
         "dynamic_step_ms": {"median": fast.as_ref().map(|t| t.median), "max": fast.as_ref().map(|t| t.max), "first": fast.as_ref().map(|t| t.first)},
         "realtime_factor_dt5ms": fast.as_ref().map(|t| t.realtime),
         "realtime_factor_dt5ms_steady": fast.as_ref().map(|t| t.realtime_steady),
+        "realtime_factor_dt5ms_runs": fast.as_ref().map(|t| json!({"runs": t.runs, "min": t.realtime_min, "max": t.realtime_max})),
         "dynamic_end_to_static_cm": fast.as_ref().map(|t| t.end_cm),
+        "dynamic_cold": cold.as_ref().map(|c| json!({"step_ms": {"median": c.median, "first": c.first}, "realtime_factor_dt5ms": c.realtime, "end_to_static_cm": c.end_cm})),
         "dynamic_error": dyn_err,
         "dynamic_exact_newton": match exact {
             Ok(t) => json!({"step_ms": {"median": t.median, "max": t.max}, "realtime_factor_dt5ms": t.realtime, "end_to_static_cm": t.end_cm}),

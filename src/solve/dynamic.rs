@@ -145,6 +145,31 @@ pub struct DynamicSolver {
     sec_f: Vec<f64>,
     sec_act: Option<[f64; N_UNITS]>,
     ks: Vec<f64>,
+    /// The lagged schemes' first step matrix, cached across runs (see [`StartFactor`]).
+    start_cache: Option<StartFactor>,
+    /// The current run's first step has not been taken yet.
+    at_start: bool,
+    /// Step buffers: the end state being solved, its velocity and acceleration, the state
+    /// before the step (restored when a step is halved).
+    q1: Vec<f64>,
+    v1: Vec<f64>,
+    a1: Vec<f64>,
+    backup: Vec<DynState>,
+}
+
+/// The lagged schemes' first step matrix S = (1 + βc_v) K_F + K_o + (c_M + αc_v) M at a run's
+/// start state with zero activation, factorised. The lagged step matrix is only an iteration
+/// matrix, so it is taken passive: then it depends on the start state, time and dt alone, and
+/// every later run from the same rest state (controller probes, response-time studies, the
+/// bench) starts on it without a tangent evaluation or factorisation, with results that do not
+/// depend on which run built it.
+struct StartFactor {
+    h: f64,
+    t: f64,
+    q: Vec<f64>,
+    l_vals: Vec<f64>,
+    kf_damp: Vec<f64>,
+    k_lag: Vec<f64>,
 }
 
 impl DynamicSolver {
@@ -163,7 +188,116 @@ impl DynamicSolver {
             sec_f: vec![0.0; p.n],
             sec_act: None,
             ks: vec![0.0; p.n],
+            start_cache: None,
+            at_start: false,
+            q1: vec![0.0; p.n],
+            v1: vec![0.0; p.n],
+            a1: vec![0.0; p.n],
+            backup: Vec::new(),
         }
+    }
+
+    /// Forget the cached start factorisation (call after changing the system's effects in
+    /// place, as [`super::statics::StaticSolver::clear_rest_cache`]).
+    pub fn clear_start_cache(&mut self) {
+        self.start_cache = None;
+    }
+
+    /// Whether a later lagged run starting at `q` at time `t` with step `h` would reuse the
+    /// cached start factorisation.
+    pub fn start_cached(&self, q: &[f64], t: f64, h: f64) -> bool {
+        self.start_cache
+            .as_ref()
+            .is_some_and(|c| c.h == h && c.t == t && c.q == q)
+    }
+
+    /// Make the passive start step matrix at q (time t, step h) the current factorisation,
+    /// from the cache or factored now and cached. `cv`, `cmm` are the step's velocity and mass
+    /// coefficients. Returns whether it was cached.
+    fn load_start_factor(
+        &mut self,
+        sys: &mut System,
+        q: &[f64],
+        t: f64,
+        h: f64,
+        (cv, cmm): (f64, f64),
+        stats: &mut StepStats,
+    ) -> Result<bool> {
+        if let Some(c) = self.start_cache.as_ref() {
+            if c.h == h && c.t == t && c.q == q {
+                self.lin.load_factor(&c.l_vals);
+                self.kf_damp.copy_from_slice(&c.kf_damp);
+                self.k_lag.copy_from_slice(&c.k_lag);
+                self.factored_h = Some(h);
+                return Ok(true);
+            }
+        }
+        sys.evaluate(q, &[0.0; N_UNITS], t, true, &mut self.eval)
+            .map_err(|e| eval_error(e, "dynamic step"))?;
+        self.kf_damp.copy_from_slice(&self.eval.kf);
+        self.factor_step_matrix(sys, h, cv, cmm, stats)?;
+        self.start_cache = Some(StartFactor {
+            h,
+            t,
+            q: q.to_vec(),
+            l_vals: self.lin.factor_values().expect("just factored").to_vec(),
+            kf_damp: self.kf_damp.clone(),
+            k_lag: self.k_lag.clone(),
+        });
+        Ok(false)
+    }
+
+    /// Form S = K_F + βc_v K_F,damp + K_o + cmm M from `self.eval` and factor it (shifting the
+    /// diagonal if it is indefinite); keeps K_F + K_o for the secant check.
+    fn factor_step_matrix(
+        &mut self,
+        sys: &System,
+        h: f64,
+        cv: f64,
+        cmm: f64,
+        stats: &mut StepStats,
+    ) -> Result<()> {
+        let p = &sys.pattern;
+        let n = p.n;
+        let beta = sys.beta;
+        for k in 0..self.s_vals.len() {
+            self.s_vals[k] = self.eval.kf[k] + beta * cv * self.kf_damp[k] + self.eval.ko[k];
+        }
+        for d in 0..n {
+            self.s_vals[p.diag_index(d)] += cmm * sys.mass[d];
+        }
+        // An indefinite K_F (active muscles past their optimum length, buckling) is
+        // amplified by the Rayleigh term; shift the diagonal until the matrix factors.
+        // Only the iteration matrix changes, so Newton still converges to the step's
+        // true residual.
+        let mut shift = 0.0;
+        let scale = (0..n)
+            .map(|d| self.s_vals[p.diag_index(d)].abs())
+            .fold(0.0, f64::max);
+        while !self.lin.factor(&self.s_vals) {
+            let next = if shift == 0.0 { 1e-6 } else { shift * 100.0 };
+            if next > 1.0 {
+                self.factored_h = None;
+                return Err(GlossaError::Solver(
+                    "dynamic step: the step matrix could not be factored".into(),
+                ));
+            }
+            for d in 0..n {
+                self.s_vals[p.diag_index(d)] += (next - shift) * scale;
+            }
+            shift = next;
+            stats.shifts += 1;
+        }
+        self.factored_h = Some(h);
+        stats.factorizations += 1;
+        for (k, (a, b)) in self
+            .k_lag
+            .iter_mut()
+            .zip(self.eval.kf.iter().zip(&self.eval.ko))
+        {
+            *k = a + b;
+        }
+        Ok(())
     }
 
     /// Relative secant mismatch ‖y − K₀ s‖ / ‖y‖ between the last lagged evaluation and the one
@@ -224,6 +358,7 @@ impl DynamicSolver {
         // would only be a worse preconditioner).
         self.factored_h = None;
         self.sec_act = None;
+        self.at_start = true;
         Ok(DynState {
             q,
             v: vec![0.0; n],
@@ -257,14 +392,28 @@ impl DynamicSolver {
         depth: u32,
         stats: &mut StepStats,
     ) -> Result<()> {
-        let backup = st.clone();
+        let d = depth as usize;
+        if self.backup.len() <= d {
+            self.backup.push(st.clone());
+        } else {
+            let b = &mut self.backup[d];
+            b.q.clone_from(&st.q);
+            b.v.clone_from(&st.v);
+            b.a.clone_from(&st.a);
+            b.t = st.t;
+        }
         match self.try_step(sys, st, act, dt, opt, stats) {
             Ok(()) => {
                 stats.substeps += 1;
+                self.at_start = false;
                 Ok(())
             }
             Err(e) => {
-                *st = backup;
+                let b = &self.backup[d];
+                st.q.clone_from(&b.q);
+                st.v.clone_from(&b.v);
+                st.a.clone_from(&b.a);
+                st.t = b.t;
                 if depth >= opt.max_halvings {
                     return Err(GlossaError::Solver(format!(
                         "dynamic step at t = {:.4} s failed after {} halvings: {e}",
@@ -288,16 +437,24 @@ impl DynamicSolver {
         stats: &mut StepStats,
     ) -> Result<()> {
         let n = st.q.len();
-        let (alpha, beta) = (sys.alpha, sys.beta);
+        let alpha = sys.alpha;
+        let beta = sys.beta;
         let trap = opt.integrator == Integrator::Trapezoidal;
         // Predictor: constant velocity (an acceleration term overshoots when forces step on).
-        let mut q1: Vec<f64> = (0..n).map(|i| st.q[i] + h * st.v[i]).collect();
+        let mut q1 = std::mem::take(&mut self.q1);
+        let mut v1 = std::mem::take(&mut self.v1);
+        q1.resize(n, 0.0);
+        v1.resize(n, 0.0);
+        for i in 0..n {
+            q1[i] = st.q[i] + h * st.v[i];
+        }
         let t1 = st.t + h;
         let (cv, cm) = if trap {
             (2.0 / h, 4.0 / (h * h))
         } else {
             (1.0 / h, 1.0 / (h * h))
         };
+        let cmm = cm + alpha * cv;
         let vel = |q1: &[f64], i: usize| -> f64 {
             let dq = q1[i] - st.q[i];
             if trap {
@@ -318,6 +475,14 @@ impl DynamicSolver {
         let mut refactor = !opt.lagged || self.factored_h != Some(h);
         let mut last_norm = f64::INFINITY;
         let mut max_it = opt.max_newton.max(1);
+        // The semi-implicit fast path's first step starts on the passive start matrix (cached
+        // across runs). Not with the secant check (tracking), whose frozen damping βK_F must be
+        // the active one to follow exact Newton (under contact a passive start strays 0.11 cm).
+        let fast_start = opt.lagged && !opt.secant_tol.is_finite();
+        if fast_start && refactor && self.at_start && st.v.iter().all(|v| *v == 0.0) {
+            self.load_start_factor(sys, &st.q, st.t, h, (cv, cmm), stats)?;
+            refactor = false;
+        }
         let mut it = 0;
         while it < max_it {
             let mut need_k = refactor || !opt.lagged;
@@ -339,7 +504,9 @@ impl DynamicSolver {
             if need_k && (opt.lagged || it == 0) {
                 self.kf_damp.copy_from_slice(&self.eval.kf);
             }
-            let v1: Vec<f64> = (0..n).map(|i| vel(&q1, i)).collect();
+            for i in 0..n {
+                v1[i] = vel(&q1, i);
+            }
             let p = &sys.pattern;
             sym_upper_matvec(n, &p.col_ptr, &p.row_idx, &self.kf_damp, &v1, &mut self.kv);
             for i in 0..n {
@@ -348,47 +515,7 @@ impl DynamicSolver {
                     self.eval.force[i] - alpha * m * v1[i] - beta * self.kv[i] - m * acc(&q1, i);
             }
             if need_k {
-                let cmm = cm + alpha * cv;
-                for k in 0..self.s_vals.len() {
-                    self.s_vals[k] =
-                        self.eval.kf[k] + beta * cv * self.kf_damp[k] + self.eval.ko[k];
-                }
-                for d in 0..n {
-                    self.s_vals[p.diag_index(d)] += cmm * sys.mass[d];
-                }
-                // An indefinite K_F (active muscles past their optimum length, buckling) is
-                // amplified by the Rayleigh term; shift the diagonal until the matrix factors.
-                // Only the iteration matrix changes, so Newton still converges to the step's
-                // true residual.
-                let mut shift = 0.0;
-                let scale = (0..n)
-                    .map(|d| self.s_vals[p.diag_index(d)].abs())
-                    .fold(0.0, f64::max);
-                while !self.lin.factor(&self.s_vals) {
-                    let next = if shift == 0.0 { 1e-6 } else { shift * 100.0 };
-                    if next > 1.0 {
-                        self.factored_h = None;
-                        return Err(GlossaError::Solver(
-                            "dynamic step: the step matrix could not be factored".into(),
-                        ));
-                    }
-                    for d in 0..n {
-                        self.s_vals[p.diag_index(d)] += (next - shift) * scale;
-                    }
-                    shift = next;
-                    stats.shifts += 1;
-                }
-                self.factored_h = Some(h);
-                stats.factorizations += 1;
-                if opt.secant_tol.is_finite() {
-                    for (k, (a, b)) in self
-                        .k_lag
-                        .iter_mut()
-                        .zip(self.eval.kf.iter().zip(&self.eval.ko))
-                    {
-                        *k = a + b;
-                    }
-                }
+                self.factor_step_matrix(sys, h, cv, cmm, stats)?;
                 refactor = false;
             }
             self.lin.solve(&mut self.r);
@@ -424,12 +551,19 @@ impl DynamicSolver {
                 "dynamic step: Newton did not converge".into(),
             ));
         }
-        let v1: Vec<f64> = (0..n).map(|i| vel(&q1, i)).collect();
-        let a1: Vec<f64> = (0..n).map(|i| acc(&q1, i)).collect();
-        st.q = q1;
-        st.v = v1;
-        st.a = a1;
+        let mut a1 = std::mem::take(&mut self.a1);
+        a1.resize(n, 0.0);
+        for i in 0..n {
+            v1[i] = vel(&q1, i);
+            a1[i] = acc(&q1, i);
+        }
+        std::mem::swap(&mut st.q, &mut q1);
+        std::mem::swap(&mut st.v, &mut v1);
+        std::mem::swap(&mut st.a, &mut a1);
         st.t = t1;
+        self.q1 = q1;
+        self.v1 = v1;
+        self.a1 = a1;
         Ok(())
     }
 }

@@ -8,6 +8,8 @@ use faer::sparse::linalg::cholesky::{factorize_symbolic_cholesky, LdltRef, Symbo
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Conj, MatMut, Par, Side};
 
+use super::supernodal::SupernodalSolve;
+
 pub struct SymSolver {
     n: usize,
     col_ptr: Vec<usize>,
@@ -16,6 +18,8 @@ pub struct SymSolver {
     l_vals: Vec<f64>,
     buf: MemBuffer,
     signs: Vec<i8>,
+    /// The supernodal factor's own triangular solves (None: simplicial, faer solves).
+    sweep: Option<SupernodalSolve>,
     factored: bool,
     pub factorizations: u64,
 }
@@ -32,7 +36,9 @@ impl SymSolver {
             symbolic.solve_in_place_scratch::<f64>(1, Par::Seq),
         ]);
         let l_vals = vec![0.0; symbolic.len_val()];
+        let sweep = SupernodalSolve::new(&symbolic);
         SymSolver {
+            sweep,
             n,
             col_ptr: col_ptr.to_vec(),
             row_idx: row_idx.to_vec(),
@@ -97,9 +103,85 @@ impl SymSolver {
     /// Solve in place with the last factorisation.
     pub fn solve(&mut self, rhs: &mut [f64]) {
         assert!(self.factored, "solve before factor");
+        match self.sweep.as_mut() {
+            Some(sweep) => sweep.solve(&self.l_vals, rhs),
+            None => self.solve_faer(rhs),
+        }
+    }
+
+    /// Whether the factor is supernodal (solved by [`SupernodalSolve`]).
+    pub fn is_supernodal(&self) -> bool {
+        self.sweep.is_some()
+    }
+
+    /// Solve in place with faer's own triangular solves (the reference for [`SupernodalSolve`]).
+    pub fn solve_faer(&mut self, rhs: &mut [f64]) {
+        assert!(self.factored, "solve before factor");
         let ldlt = LdltRef::<usize, f64>::new(&self.symbolic, &self.l_vals);
         let stack = MemStack::new(&mut self.buf);
         let m = MatMut::from_column_major_slice_mut(rhs, self.n, 1);
         ldlt.solve_in_place_with_conj(Conj::No, m, Par::Seq, stack);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fem::kernel::Kernel;
+
+    /// A hex-mesh-like SPD matrix (6×6×6 nodes, 3 unknowns each, every node coupled to its 26
+    /// neighbours, diagonally dominant): faer factors it supernodally, as the tongue's tangent.
+    /// Both copies of the supernodal sweep against faer's solve.
+    #[test]
+    fn supernodal_sweep_matches_faers_solve() {
+        let g: usize = 6;
+        let n = 3 * g * g * g;
+        let node = |d: usize| d / 3;
+        let ijk = |v: usize| (v % g, (v / g) % g, v / (g * g));
+        let near = |a: usize, b: usize| {
+            let ((i, j, k), (p, q, r)) = (ijk(a), ijk(b));
+            i.abs_diff(p) <= 1 && j.abs_diff(q) <= 1 && k.abs_diff(r) <= 1
+        };
+        let (mut col_ptr, mut row_idx, mut vals) = (vec![0], Vec::new(), Vec::new());
+        for c in 0..n {
+            for r in 0..=c {
+                if r == c {
+                    row_idx.push(r);
+                    vals.push(90.0 + (c % 7) as f64);
+                } else if near(node(r), node(c)) {
+                    row_idx.push(r);
+                    vals.push(((r * 31 + c * 17) as f64 * 0.13).sin());
+                }
+            }
+            col_ptr.push(row_idx.len());
+        }
+        let mut lin = SymSolver::new(n, &col_ptr, &row_idx);
+        assert!(
+            lin.is_supernodal(),
+            "the test matrix should be factored supernodally"
+        );
+        assert!(lin.factor(&vals));
+        let b: Vec<f64> = (0..n).map(|i| (i as f64 * 0.7).cos()).collect();
+        let mut want = b.clone();
+        lin.solve_faer(&mut want);
+        let scale = want.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        for kernel in [Kernel::Portable, Kernel::Avx2Fma] {
+            if !kernel.available() {
+                continue;
+            }
+            let mut got = b.clone();
+            lin.sweep
+                .as_mut()
+                .unwrap()
+                .solve_with(kernel, &lin.l_vals, &mut got);
+            let err = got
+                .iter()
+                .zip(&want)
+                .fold(0.0f64, |m, (g, w)| m.max((g - w).abs()));
+            assert!(
+                err <= 1e-13 * scale,
+                "{kernel:?}: largest difference {err:e}"
+            );
+        }
     }
 }

@@ -3,3 +3,4 @@ pub mod dynamic;
 pub mod lbfgs;
 pub mod linear;
 pub mod statics;
+pub mod supernodal;
