@@ -128,3 +128,66 @@ fn fast_path_start_cache_changes_no_result() {
     let (_, f2) = run(&mut warm, &mix, 0.0025);
     assert_eq!(f2, 1, "another dt needs its own start matrix");
 }
+
+/// The fast path's carried damping product (K_F Δ from the solved residual instead of a K_F
+/// mat-vec per step) gives the mat-vec's trajectory to round-off: 200 steps (1 s, six refreshes)
+/// of two patterns, every coordinate within 1e-11 (m or rad). (Not with contact: there the one-
+/// iteration path leans on exact-Newton retries whose timing round-off can shift.)
+#[test]
+fn fast_path_carried_damping_matches_the_mat_vec() {
+    let patterns = [
+        act(&[("GGp", 0.7), ("MH", 0.5), ("JC", 0.5)]),
+        act(&[("GGp", 0.2), ("MH", 0.1), ("SG", 0.2)]),
+    ];
+    for a in patterns {
+        let run = |carry: bool| -> Vec<f64> {
+            let mut s = Simulator::new(Model::default_model(1).unwrap(), &Default::default());
+            s.equilibrate(&[0.0; N_UNITS], 0.0).unwrap();
+            s.stepping = StepOptions {
+                carry_damping: carry,
+                ..StepOptions::semi_implicit()
+            };
+            let mut st = s.start_dynamic(&a, 0.0).unwrap();
+            for _ in 0..200 {
+                s.step(&mut st, &a, 0.005).unwrap();
+            }
+            st.q
+        };
+        let (on, off) = (run(true), run(false));
+        let d = on
+            .iter()
+            .zip(&off)
+            .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+        println!("largest coordinate difference {d:e}");
+        assert!(d < 1e-11, "carried damping strays {d:e}");
+        assert_ne!(
+            on, off,
+            "the carried product should not be the mat-vec bit for bit"
+        );
+    }
+}
+
+/// The passive start matrix is checked once, at the second step's secant: kept for GGp 0.3
+/// (mismatch 0.21), renewed for GGp 0.7 + MH 0.5 + JC 0.5 (0.81), whose run on the passive
+/// matrix alone inverts an element at 26 ms; that run then completes its second of motion.
+#[test]
+fn passive_start_is_renewed_when_its_secant_fails() {
+    let mut s = Simulator::new(Model::default_model(1).unwrap(), &Default::default());
+    for (pattern, renewed) in [
+        (act(&[("GGp", 0.3)]), false),
+        (act(&[("GGp", 0.7), ("MH", 0.5), ("JC", 0.5)]), true),
+    ] {
+        s.q = s.rest_q();
+        s.equilibrate(&[0.0; N_UNITS], 0.0).unwrap();
+        s.stepping = StepOptions::semi_implicit();
+        let mut st = s.start_dynamic(&pattern, 0.0).unwrap();
+        s.step(&mut st, &pattern, 0.005).unwrap();
+        let second = s.step(&mut st, &pattern, 0.005).unwrap();
+        assert_eq!(second.renewals == 1, renewed, "{pattern:?}: {second:?}");
+        assert_eq!(second.factorizations, usize::from(renewed));
+        for _ in 2..200 {
+            s.step(&mut st, &pattern, 0.005).unwrap();
+        }
+        assert!(st.q.iter().all(|v| v.is_finite()));
+    }
+}

@@ -74,6 +74,9 @@ pub struct StepOptions {
     /// linear over it: contacts closing); more than 1 makes that step converge or be halved,
     /// as exact Newton, instead of leaving a residual the next steps carry.
     pub renewed_iterations: usize,
+    /// One-iteration fast path: carry the damping product K_F v from step to step instead of a
+    /// mat-vec per step (see [`Carry`]; the same trajectory to round-off).
+    pub carry_damping: bool,
 }
 
 impl Default for StepOptions {
@@ -86,6 +89,7 @@ impl Default for StepOptions {
             lagged: false,
             secant_tol: f64::INFINITY,
             renewed_iterations: 8,
+            carry_damping: true,
         }
     }
 }
@@ -149,13 +153,52 @@ pub struct DynamicSolver {
     start_cache: Option<StartFactor>,
     /// The current run's first step has not been taken yet.
     at_start: bool,
+    /// Steps left in the passive start's secant check (2: record the first step's forces,
+    /// 1: compare at the second).
+    start_check: u8,
     /// Step buffers: the end state being solved, its velocity and acceleration, the state
     /// before the step (restored when a step is halved).
     q1: Vec<f64>,
     v1: Vec<f64>,
     a1: Vec<f64>,
     backup: Vec<DynState>,
+    /// What the current factorisation is of, for carrying the damping product.
+    meta: FactorMeta,
+    /// The fast path's damping product, carried from step to step.
+    carry: Carry,
 }
+
+/// The parts of the factored step matrix S = (1 + βc_v) K_F + K_o + (cmm M + shift I) besides
+/// K_F: its few K_o entries (row, column, value; jaw terms), the diagonal shift, and whether
+/// faer factored S itself (no pivot corrected by its dynamic regularisation).
+#[derive(Debug, Clone, Default)]
+struct FactorMeta {
+    ko: Vec<(usize, usize, f64)>,
+    shift: f64,
+    exact: bool,
+}
+
+/// The fast path's damping product w = K_F,damp v for the state's velocity v. One iteration
+/// per step gives v_{n+1} = v_n + c_v Δ and S Δ = r, so K_F Δ = (r − K_o Δ − (cmm M + shift) Δ)
+/// / (1 + βc_v) costs a few vector operations instead of the K_F mat-vec (0.38 M instructions,
+/// a fifth of a level-1 step); refreshed by a mat-vec every [`CARRY_STEPS`] steps and on every
+/// new factorisation, so round-off cannot build up.
+#[derive(Debug, Clone, Default)]
+struct Carry {
+    v: Vec<f64>,
+    w: Vec<f64>,
+    r0: Vec<f64>,
+    valid: bool,
+    age: u32,
+}
+
+/// Largest secant mismatch ‖y − K₀s‖/‖y‖ at a passive start's second step that keeps the passive
+/// matrix. Level 1 from rest: GGp 0.3 0.21, GGp 0.2 + MH 0.1 + SG 0.2 0.45 (kept); GGp 0.7 +
+/// MH 0.5 + JC 0.5 0.81, whose run on the passive matrix inverts an element at 26 ms (renewed).
+const START_SECANT_TOL: f64 = 0.5;
+
+/// Steps a carried damping product may be updated before it is recomputed.
+const CARRY_STEPS: u32 = 32;
 
 /// The lagged schemes' first step matrix S = (1 + βc_v) K_F + K_o + (c_M + αc_v) M at a run's
 /// start state with zero activation, factorised. The lagged step matrix is only an iteration
@@ -170,6 +213,7 @@ struct StartFactor {
     l_vals: Vec<f64>,
     kf_damp: Vec<f64>,
     k_lag: Vec<f64>,
+    meta: FactorMeta,
 }
 
 impl DynamicSolver {
@@ -190,10 +234,13 @@ impl DynamicSolver {
             ks: vec![0.0; p.n],
             start_cache: None,
             at_start: false,
+            start_check: 0,
             q1: vec![0.0; p.n],
             v1: vec![0.0; p.n],
             a1: vec![0.0; p.n],
             backup: Vec::new(),
+            meta: FactorMeta::default(),
+            carry: Carry::default(),
         }
     }
 
@@ -228,6 +275,7 @@ impl DynamicSolver {
                 self.lin.load_factor(&c.l_vals);
                 self.kf_damp.copy_from_slice(&c.kf_damp);
                 self.k_lag.copy_from_slice(&c.k_lag);
+                self.meta.clone_from(&c.meta);
                 self.factored_h = Some(h);
                 return Ok(true);
             }
@@ -243,6 +291,7 @@ impl DynamicSolver {
             l_vals: self.lin.factor_values().expect("just factored").to_vec(),
             kf_damp: self.kf_damp.clone(),
             k_lag: self.k_lag.clone(),
+            meta: self.meta.clone(),
         });
         Ok(false)
     }
@@ -290,6 +339,16 @@ impl DynamicSolver {
         }
         self.factored_h = Some(h);
         stats.factorizations += 1;
+        self.meta.shift = shift * scale;
+        self.meta.exact = self.lin.exact().unwrap_or(false);
+        self.meta.ko.clear();
+        for c in 0..n {
+            for k in p.col_ptr[c]..p.col_ptr[c + 1] {
+                if self.eval.ko[k] != 0.0 {
+                    self.meta.ko.push((p.row_idx[k], c, self.eval.ko[k]));
+                }
+            }
+        }
         for (k, (a, b)) in self
             .k_lag
             .iter_mut()
@@ -359,6 +418,8 @@ impl DynamicSolver {
         self.factored_h = None;
         self.sec_act = None;
         self.at_start = true;
+        self.start_check = 0;
+        self.carry.valid = false;
         Ok(DynState {
             q,
             v: vec![0.0; n],
@@ -409,11 +470,27 @@ impl DynamicSolver {
                 Ok(())
             }
             Err(e) => {
-                let b = &self.backup[d];
-                st.q.clone_from(&b.q);
-                st.v.clone_from(&b.v);
-                st.a.clone_from(&b.a);
-                st.t = b.t;
+                self.restore(st, d);
+                // A one-iteration lagged step that fails (an element inverts: a contact closing,
+                // a muscle past its optimum) is first retried as an exact Newton step of the same
+                // size; the run then continues on a fresh factorisation.
+                if opt.lagged && opt.max_newton == 1 {
+                    let exact = StepOptions {
+                        lagged: false,
+                        max_newton: opt.renewed_iterations.max(2),
+                        ..*opt
+                    };
+                    let r = self.try_step(sys, st, act, dt, &exact, stats);
+                    self.factored_h = None;
+                    self.carry.valid = false;
+                    if r.is_ok() {
+                        stats.substeps += 1;
+                        stats.renewals += 1;
+                        self.at_start = false;
+                        return Ok(());
+                    }
+                    self.restore(st, d);
+                }
                 if depth >= opt.max_halvings {
                     return Err(GlossaError::Solver(format!(
                         "dynamic step at t = {:.4} s failed after {} halvings: {e}",
@@ -425,6 +502,41 @@ impl DynamicSolver {
                 self.step_rec(sys, st, act, dt / 2.0, opt, depth + 1, stats)
             }
         }
+    }
+
+    /// w_{n+1} = K_F v_{n+1} = w_n + c_v K_F Δ after a one-iteration step (see [`Carry`]):
+    /// `self.kv` holds w_n, `self.r` the update Δ, `self.carry.r0` the residual it solved.
+    fn carry_damping(&mut self, sys: &System, cv: f64, cmm: f64, v: &[f64]) {
+        let n = v.len();
+        let c = &mut self.carry;
+        let d = &self.r;
+        // K_o Δ (symmetric, upper entries), into w before the rest is added.
+        c.w.clear();
+        c.w.resize(n, 0.0);
+        for &(i, j, k) in &self.meta.ko {
+            c.w[i] += k * d[j];
+            if i != j {
+                c.w[j] += k * d[i];
+            }
+        }
+        let f = cv / (1.0 + sys.beta * cv);
+        for i in 0..n {
+            let kfd = c.r0[i] - c.w[i] - (cmm * sys.mass[i] + self.meta.shift) * d[i];
+            c.w[i] = self.kv[i] + f * kfd;
+        }
+        c.v.clear();
+        c.v.extend_from_slice(v);
+        c.valid = true;
+        c.age += 1;
+    }
+
+    /// Put the state saved before a step at halving depth `d` back.
+    fn restore(&self, st: &mut DynState, d: usize) {
+        let b = &self.backup[d];
+        st.q.clone_from(&b.q);
+        st.v.clone_from(&b.v);
+        st.a.clone_from(&b.a);
+        st.t = b.t;
     }
 
     fn try_step(
@@ -479,15 +591,33 @@ impl DynamicSolver {
         // across runs). Not with the secant check (tracking), whose frozen damping βK_F must be
         // the active one to follow exact Newton (under contact a passive start strays 0.11 cm).
         let fast_start = opt.lagged && !opt.secant_tol.is_finite();
+        // The damping product is carried only on the one-iteration fast path.
+        let carry = fast_start && opt.max_newton == 1 && opt.carry_damping;
+        let carried = std::mem::take(&mut self.carry.valid) && self.carry.v == st.v;
         if fast_start && refactor && self.at_start && st.v.iter().all(|v| *v == 0.0) {
             self.load_start_factor(sys, &st.q, st.t, h, (cv, cmm), stats)?;
             refactor = false;
+            self.sec_act = None;
+            self.start_check = 2;
         }
         let mut it = 0;
         while it < max_it {
             let mut need_k = refactor || !opt.lagged;
             sys.evaluate(&q1, act, t1, need_k, &mut self.eval)
                 .map_err(|e| eval_error(e, "dynamic step"))?;
+            // A run started on the passive matrix checks it once, at its second step (the first
+            // secant): beyond START_SECANT_TOL the active tangent is factored, as a fresh run's.
+            if self.start_check > 0 && it == 0 {
+                self.start_check -= 1;
+                let mismatch = self.secant_mismatch(sys, &q1, act);
+                if !need_k && mismatch.is_some_and(|m| m > START_SECANT_TOL) {
+                    need_k = true;
+                    refactor = true;
+                    stats.renewals += 1;
+                    sys.evaluate(&q1, act, t1, true, &mut self.eval)
+                        .map_err(|e| eval_error(e, "dynamic step"))?;
+                }
+            }
             // The secant check runs only when it is asked for (the plain semi-implicit fast
             // path pays no mat-vec).
             if opt.lagged && it == 0 && opt.secant_tol.is_finite() {
@@ -508,7 +638,12 @@ impl DynamicSolver {
                 v1[i] = vel(&q1, i);
             }
             let p = &sys.pattern;
-            sym_upper_matvec(n, &p.col_ptr, &p.row_idx, &self.kf_damp, &v1, &mut self.kv);
+            if carry && carried && !need_k {
+                self.kv.copy_from_slice(&self.carry.w);
+            } else {
+                sym_upper_matvec(n, &p.col_ptr, &p.row_idx, &self.kf_damp, &v1, &mut self.kv);
+                self.carry.age = 0;
+            }
             for i in 0..n {
                 let m = sys.mass[i];
                 self.r[i] =
@@ -517,6 +652,9 @@ impl DynamicSolver {
             if need_k {
                 self.factor_step_matrix(sys, h, cv, cmm, stats)?;
                 refactor = false;
+            }
+            if carry {
+                self.carry.r0.clone_from(&self.r);
             }
             self.lin.solve(&mut self.r);
             if !self.r.iter().all(|v| v.is_finite()) {
@@ -561,6 +699,9 @@ impl DynamicSolver {
         std::mem::swap(&mut st.v, &mut v1);
         std::mem::swap(&mut st.a, &mut a1);
         st.t = t1;
+        if carry && self.meta.exact && self.carry.age < CARRY_STEPS {
+            self.carry_damping(sys, cv, cmm, &st.v);
+        }
         self.q1 = q1;
         self.v1 = v1;
         self.a1 = a1;

@@ -21,6 +21,8 @@ pub struct SymSolver {
     /// The supernodal factor's own triangular solves (None: simplicial, faer solves).
     sweep: Option<SupernodalSolve>,
     factored: bool,
+    /// The value faer gives a pivot it had to correct in the last factorisation.
+    delta: f64,
     pub factorizations: u64,
 }
 
@@ -47,6 +49,7 @@ impl SymSolver {
             buf: MemBuffer::new(req),
             signs: vec![1; n],
             factored: false,
+            delta: 0.0,
             factorizations: 0,
         }
     }
@@ -69,6 +72,7 @@ impl SymSolver {
             dynamic_regularization_epsilon: max_diag * 1e-13,
         };
         self.factorizations += 1;
+        self.delta = reg.dynamic_regularization_delta;
         let stack = MemStack::new(&mut self.buf);
         let res = self.symbolic.factorize_numeric_ldlt(
             &mut self.l_vals,
@@ -107,6 +111,13 @@ impl SymSolver {
             Some(sweep) => sweep.solve(&self.l_vals, rhs),
             None => self.solve_faer(rhs),
         }
+    }
+
+    /// Whether the last factorisation is exactly of the matrix given (no pivot was corrected
+    /// by faer's dynamic regularisation); None when that cannot be read (a simplicial factor).
+    pub fn exact(&self) -> Option<bool> {
+        let sweep = self.sweep.as_ref()?;
+        Some(self.factored && sweep.pivots(&self.l_vals).all(|d| d.abs() > self.delta))
     }
 
     /// Whether the factor is supernodal (solved by [`SupernodalSolve`]).

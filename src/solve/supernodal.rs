@@ -71,6 +71,13 @@ impl SupernodalSolve {
         })
     }
 
+    /// The pivots D of the factor with values `l`, in elimination order.
+    pub fn pivots<'a>(&'a self, l: &'a [f64]) -> impl Iterator<Item = f64> + 'a {
+        self.nodes
+            .iter()
+            .flat_map(move |nd| (0..nd.ncols).map(move |k| l[nd.val + k * nd.nrows + k]))
+    }
+
     /// Solve L D Lᵀ (P b) = P rhs in place with the factor values `l` (faer's layout).
     pub fn solve(&mut self, l: &[f64], rhs: &mut [f64]) {
         self.solve_with(self.kernel, l, rhs)
