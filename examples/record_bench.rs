@@ -27,7 +27,13 @@ use glossa::sim::Simulator;
 use glossa::system::build::EffectOptions;
 use std::time::Instant;
 
-const STEPS: usize = 200;
+/// Steps per run: 200 (1 s of speech), or the `STEPS` environment variable.
+fn steps() -> usize {
+    std::env::var("STEPS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(200)
+}
 const REPEATS: usize = 5;
 
 /// CPU seconds of this thread and of the whole process (`getrusage`, Linux), so the time
@@ -94,7 +100,7 @@ fn run(sim: &mut Simulator, rest: &[f64], rec: Option<&RecordOptions>, path: &st
     let mut r = rec.map(|o| Recorder::create(std::path::Path::new(path), sim, o).unwrap());
     let mut st = sim.start_dynamic(&act, 0.0).unwrap();
     let mut hand = 0.0;
-    for _ in 0..STEPS {
+    for _ in 0..steps() {
         sim.step(&mut st, &act, 0.005).unwrap();
         if let Some(r) = r.as_mut() {
             let th = Instant::now();
@@ -207,13 +213,14 @@ fn main() {
             let m = |v: &[Run], f: fn(&Run) -> f64| median(v.iter().map(f).collect());
             let (a, b) = (m(&off, |r| r.wall), m(&on, |r| r.wall));
             println!(
-                "{name:20} acoustics {label:11}: {STEPS} steps {a:7.1} ms without, {b:7.1} ms \
+                "{name:20} acoustics {label:11}: {} steps {a:7.1} ms without, {b:7.1} ms \
                  with recording ({:+.1} %); finish {:.1} ms; hand-over {:.3} ms/frame; CPU solver \
                  thread {:.1} → {:.1} ms, other threads {:.1} → {:.1} ms; file {} kB, {} \
                  frames with acoustics (last run)",
+                steps(),
                 100.0 * (b - a) / a,
                 m(&on, |r| r.finish),
-                m(&on, |r| r.hand) / STEPS as f64,
+                m(&on, |r| r.hand) / steps() as f64,
                 m(&off, |r| r.cpu_solver),
                 m(&on, |r| r.cpu_solver),
                 m(&off, |r| r.cpu_other),

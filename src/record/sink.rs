@@ -217,6 +217,9 @@ impl Recorder {
 
     fn close(&mut self) -> Result<Summary> {
         let _ = self.tx.send(Msg::Finish);
+        if let Some(h) = &self.handle {
+            h.thread().unpark();
+        }
         if let Ok(mut a) = active().lock() {
             a.retain(|(i, _, _)| *i != self.id);
         }
@@ -284,10 +287,12 @@ fn write_loop(
     let mut batch = Batch::new(scene);
     // Polled, not a blocking `recv`: a sleeping receiver makes every `record` on the solver's
     // thread pay a futex wake-up (≈ 0.03 ms per frame measured on this VM, 7 % of a fast step).
+    // Parked between polls, so that `finish` can wake it at once (unpark) instead of the run
+    // waiting out the rest of a poll interval.
     let next = || loop {
         match rx.try_recv() {
             Ok(m) => return Some(m),
-            Err(TryRecvError::Empty) => std::thread::sleep(POLL),
+            Err(TryRecvError::Empty) => std::thread::park_timeout(POLL),
             Err(TryRecvError::Disconnected) => return None,
         }
     };
@@ -324,11 +329,19 @@ fn write_loop(
         }
     }
     // The partial batch and the ends of held runs (also after Ctrl-C: the signal thread sends
-    // `Finish`).
-    batch.finish(rec).map_err(err)?;
-    if let Some(f) = bare {
-        log_acoustics(rec, scene, &f).map_err(err)?;
-    }
+    // `Finish`), and beside them, on the core the finished solver left free, the last frame's
+    // acoustics: the run waits for the longer of the two (≈ 1.7 ms and 0.6–1.3 ms at level 1)
+    // instead of their sum.
+    std::thread::scope(|s| {
+        let last = bare.map(|f| s.spawn(move || log_acoustics(rec, scene, &f)));
+        let r = batch.finish(rec);
+        if let Some(h) = last {
+            h.join()
+                .map_err(|_| "the acoustics of the last frame panicked".to_string())?
+                .map_err(err)?;
+        }
+        r.map_err(err)
+    })?;
     Ok(n)
 }
 
