@@ -3,7 +3,7 @@
 //! than the arithmetic on our small supernodes (level 1: 70 % of a semi-implicit step's solve);
 //! here each supernode is a dense unit-lower triangle and a rectangle swept four columns at a
 //! time, compiled portable and with AVX2 + FMA (chosen as the element kernel's, [`Kernel`]).
-use crate::fem::kernel::{Arith, Fused, Kernel, Plain};
+use crate::fem::kernel::{Arith, Kernel, Plain};
 use faer::sparse::linalg::cholesky::{SymbolicCholesky, SymbolicCholeskyRaw};
 
 /// One supernode: columns `start..start + ncols` of L, stored column-major with `nrows` rows
@@ -60,6 +60,11 @@ impl SupernodalSolve {
                 pat,
             });
         }
+        // The sweeps index x by these rows without bounds checks.
+        assert!(
+            pattern.iter().all(|&r| r < n),
+            "supernodal pattern row out of range"
+        );
         Some(SupernodalSolve {
             fwd,
             inv,
@@ -85,6 +90,11 @@ impl SupernodalSolve {
 
     /// [`SupernodalSolve::solve`] with the kernel copy chosen by the caller (tests run both).
     pub fn solve_with(&mut self, kernel: Kernel, l: &[f64], rhs: &mut [f64]) {
+        assert_eq!(
+            rhs.len(),
+            self.x.len(),
+            "right-hand side of the wrong dimension"
+        );
         for (x, &f) in self.x.iter_mut().zip(&self.fwd) {
             *x = rhs[f];
         }
@@ -109,12 +119,14 @@ impl SupernodalSolve {
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 fn sweep_avx2(nodes: &[Node], pattern: &[usize], l: &[f64], x: &mut [f64], tmp: &mut [f64]) {
-    sweep::<Fused>(nodes, pattern, l, x, tmp)
+    sweep::<Avx2>(nodes, pattern, l, x, tmp)
 }
 
-/// Forward substitution with L, the diagonal D, back substitution with Lᵀ.
+/// Forward substitution with L, the diagonal D, back substitution with Lᵀ. `x` is the
+/// [`SupernodalSolve`]'s own vector, of the factor's dimension: the pattern rows (checked below it
+/// in [`SupernodalSolve::new`]) index it unchecked.
 #[inline(always)]
-fn sweep<A: Arith>(nodes: &[Node], pattern: &[usize], l: &[f64], x: &mut [f64], tmp: &mut [f64]) {
+fn sweep<A: Vector>(nodes: &[Node], pattern: &[usize], l: &[f64], x: &mut [f64], tmp: &mut [f64]) {
     for nd in nodes {
         let (c, m, p) = (nd.ncols, nd.nrows, nd.nrows - nd.ncols);
         let ls = &l[nd.val..nd.val + m * c];
@@ -155,7 +167,8 @@ fn sweep<A: Arith>(nodes: &[Node], pattern: &[usize], l: &[f64], x: &mut [f64], 
             k += 1;
         }
         for (v, &r) in t.iter().zip(&pattern[nd.pat..nd.pat + p]) {
-            x[r] -= v;
+            // SAFETY: every pattern row is below n = x.len() (checked in `new`).
+            unsafe { *x.get_unchecked_mut(r) -= v };
         }
     }
     for nd in nodes {
@@ -170,36 +183,147 @@ fn sweep<A: Arith>(nodes: &[Node], pattern: &[usize], l: &[f64], x: &mut [f64], 
         if p > 0 {
             let t = &mut tmp[..p];
             for (v, &r) in t.iter_mut().zip(&pattern[nd.pat..nd.pat + p]) {
-                *v = x[r];
+                // SAFETY: as in the forward scatter.
+                *v = unsafe { *x.get_unchecked(r) };
             }
             let top = &mut x[nd.start..nd.start + c];
             let mut k = 0;
             while k + 4 <= c {
                 let col = |j: usize| &ls[(k + j) * m + c..(k + j + 1) * m];
-                let d = dot4::<A>([col(0), col(1), col(2), col(3)], t);
+                let d = A::dot4([col(0), col(1), col(2), col(3)], t);
                 for (j, dj) in d.iter().enumerate() {
                     top[k + j] -= dj;
                 }
                 k += 4;
             }
             while k < c {
-                top[k] -= dot::<A>(&ls[k * m + c..(k + 1) * m], t);
+                top[k] -= A::dot(&ls[k * m + c..(k + 1) * m], t);
                 k += 1;
             }
         }
         let top = &mut x[nd.start..nd.start + c];
         // Unit upper triangle (the diagonal block's Lᵀ), last column first.
         for k in (0..c).rev() {
-            let s = dot::<A>(&ls[k * m + k + 1..k * m + c], &top[k + 1..]);
+            let s = A::dot(&ls[k * m + k + 1..k * m + c], &top[k + 1..]);
             top[k] -= s;
         }
+    }
+}
+
+/// The sweep's arithmetic: multiply–add and the dot products of the backward substitution.
+trait Vector: Arith {
+    fn dot(a: &[f64], b: &[f64]) -> f64;
+    fn dot4(cols: [&[f64]; 4], t: &[f64]) -> [f64; 4];
+}
+
+impl Vector for Plain {
+    #[inline(always)]
+    fn dot(a: &[f64], b: &[f64]) -> f64 {
+        dot_lanes::<Plain>(a, b)
+    }
+    #[inline(always)]
+    fn dot4(cols: [&[f64]; 4], t: &[f64]) -> [f64; 4] {
+        dot4_lanes::<Plain>(cols, t)
+    }
+}
+
+/// AVX2 + FMA: only instantiated inside [`sweep_avx2`], which runs after the CPU check.
+struct Avx2;
+impl Arith for Avx2 {
+    #[inline(always)]
+    fn fma(a: f64, b: f64, c: f64) -> f64 {
+        a.mul_add(b, c)
+    }
+}
+#[cfg(target_arch = "x86_64")]
+impl Vector for Avx2 {
+    #[inline(always)]
+    fn dot(a: &[f64], b: &[f64]) -> f64 {
+        // SAFETY: `Avx2` is only used by `sweep_avx2`, called after the AVX2 + FMA check.
+        unsafe { avx2::dot(a, b) }
+    }
+    #[inline(always)]
+    fn dot4(cols: [&[f64]; 4], t: &[f64]) -> [f64; 4] {
+        // SAFETY: as for `dot`.
+        unsafe { avx2::dot4(cols, t) }
+    }
+}
+
+/// Explicit 256-bit dot products: the compiler's own vectorisation of [`dot_lanes`] used
+/// 128-bit lanes and shuffles (≈ 30 instructions per four products instead of ≈ 8).
+#[cfg(target_arch = "x86_64")]
+mod avx2 {
+    use std::arch::x86_64::*;
+
+    #[target_feature(enable = "avx2,fma")]
+    fn hsum(v: __m256d) -> f64 {
+        let s = _mm_add_pd(_mm256_castpd256_pd128(v), _mm256_extractf128_pd(v, 1));
+        _mm_cvtsd_f64(_mm_add_sd(s, _mm_unpackhi_pd(s, s)))
+    }
+
+    /// a · b over the shorter length.
+    #[target_feature(enable = "avx2,fma")]
+    pub fn dot(a: &[f64], b: &[f64]) -> f64 {
+        let n = a.len().min(b.len());
+        let (pa, pb) = (a.as_ptr(), b.as_ptr());
+        let (mut s0, mut s1) = (_mm256_setzero_pd(), _mm256_setzero_pd());
+        let mut i = 0;
+        // SAFETY: every load reads four elements below n.
+        unsafe {
+            while i + 8 <= n {
+                s0 = _mm256_fmadd_pd(_mm256_loadu_pd(pa.add(i)), _mm256_loadu_pd(pb.add(i)), s0);
+                s1 = _mm256_fmadd_pd(
+                    _mm256_loadu_pd(pa.add(i + 4)),
+                    _mm256_loadu_pd(pb.add(i + 4)),
+                    s1,
+                );
+                i += 8;
+            }
+            if i + 4 <= n {
+                s0 = _mm256_fmadd_pd(_mm256_loadu_pd(pa.add(i)), _mm256_loadu_pd(pb.add(i)), s0);
+                i += 4;
+            }
+        }
+        let mut tail = 0.0;
+        for (x, y) in a[i..n].iter().zip(&b[i..n]) {
+            tail = x.mul_add(*y, tail);
+        }
+        hsum(_mm256_add_pd(s0, s1)) + tail
+    }
+
+    /// Each column's dot product with t (the columns at least as long as t).
+    #[target_feature(enable = "avx2,fma")]
+    pub fn dot4(cols: [&[f64]; 4], t: &[f64]) -> [f64; 4] {
+        let n = t.len();
+        let cols = cols.map(|c| &c[..n]);
+        let mut acc = [_mm256_setzero_pd(); 4];
+        let mut i = 0;
+        // SAFETY: every load reads four elements below n of slices of length n.
+        unsafe {
+            while i + 4 <= n {
+                let tv = _mm256_loadu_pd(t.as_ptr().add(i));
+                for j in 0..4 {
+                    acc[j] = _mm256_fmadd_pd(_mm256_loadu_pd(cols[j].as_ptr().add(i)), tv, acc[j]);
+                }
+                i += 4;
+            }
+        }
+        let mut out = [0.0; 4];
+        for j in 0..4 {
+            let mut tail = 0.0;
+            for (x, y) in cols[j][i..].iter().zip(&t[i..]) {
+                tail = x.mul_add(*y, tail);
+            }
+            out[j] = hsum(acc[j]) + tail;
+        }
+        out
     }
 }
 
 /// a · b in four independent chains (vectorisable; the order differs from a plain sum only at
 /// round-off).
 #[inline(always)]
-fn dot<A: Arith>(a: &[f64], b: &[f64]) -> f64 {
+fn dot_lanes<A: Arith>(a: &[f64], b: &[f64]) -> f64 {
     let mut acc = [0.0; 4];
     let (ac, bc) = (a.chunks_exact(4), b.chunks_exact(4));
     let (ar, br) = (ac.remainder(), bc.remainder());
@@ -216,9 +340,9 @@ fn dot<A: Arith>(a: &[f64], b: &[f64]) -> f64 {
 }
 
 /// Four dot products of the columns `cols` with one vector `t` (equal lengths), sharing its
-/// loads; each as [`dot`].
+/// loads; each as [`dot_lanes`].
 #[inline(always)]
-fn dot4<A: Arith>(cols: [&[f64]; 4], t: &[f64]) -> [f64; 4] {
+fn dot4_lanes<A: Arith>(cols: [&[f64]; 4], t: &[f64]) -> [f64; 4] {
     let mut acc = [[0.0; 4]; 4];
     let n4 = t.len() / 4 * 4;
     for (i, y) in t[..n4].chunks_exact(4).enumerate() {
