@@ -151,6 +151,9 @@ pub struct DynamicSolver {
     ks: Vec<f64>,
     /// The lagged schemes' first step matrix, cached across runs (see [`StartFactor`]).
     start_cache: Option<StartFactor>,
+    /// `lin.factorizations` when the solver's factor, K_F,damp, K and meta last were the cached
+    /// start's (None: they are not): then a run from that start copies nothing.
+    start_loaded: Option<u64>,
     /// The current run's first step has not been taken yet.
     at_start: bool,
     /// Steps left in the passive start's secant check (2: record the first step's forces,
@@ -233,6 +236,7 @@ impl DynamicSolver {
             sec_act: None,
             ks: vec![0.0; p.n],
             start_cache: None,
+            start_loaded: None,
             at_start: false,
             start_check: 0,
             q1: vec![0.0; p.n],
@@ -248,6 +252,7 @@ impl DynamicSolver {
     /// place, as [`super::statics::StaticSolver::clear_rest_cache`]).
     pub fn clear_start_cache(&mut self) {
         self.start_cache = None;
+        self.start_loaded = None;
     }
 
     /// Whether a later lagged run starting at `q` at time `t` with step `h` would reuse the
@@ -272,10 +277,15 @@ impl DynamicSolver {
     ) -> Result<bool> {
         if let Some(c) = self.start_cache.as_ref() {
             if c.h == h && c.t == t && c.q == q {
-                self.lin.load_factor(&c.l_vals);
-                self.kf_damp.copy_from_slice(&c.kf_damp);
-                self.k_lag.copy_from_slice(&c.k_lag);
-                self.meta.clone_from(&c.meta);
+                // Solves leave the factor as it is, so after a run that did not refactor the
+                // solver still holds the cached start (1.6 MB not copied again).
+                if self.start_loaded != Some(self.lin.factorizations) {
+                    self.lin.load_factor(&c.l_vals);
+                    self.kf_damp.copy_from_slice(&c.kf_damp);
+                    self.k_lag.copy_from_slice(&c.k_lag);
+                    self.meta.clone_from(&c.meta);
+                    self.start_loaded = Some(self.lin.factorizations);
+                }
                 self.factored_h = Some(h);
                 return Ok(true);
             }
@@ -293,6 +303,7 @@ impl DynamicSolver {
             k_lag: self.k_lag.clone(),
             meta: self.meta.clone(),
         });
+        self.start_loaded = Some(self.lin.factorizations);
         Ok(false)
     }
 
