@@ -25,7 +25,8 @@ pub enum Scheme {
     #[default]
     Exact,
     /// One Newton iteration per step on one factorisation for the whole run (as ArtiSynth's
-    /// semi-implicit step, but lagged): fastest, settles too slowly (frozen βK_F₀).
+    /// semi-implicit step, but lagged): fastest, settles too slowly (frozen βK_F₀); for
+    /// contact-free scenes (with contact it inverts elements on most patterns: use `Tracking`).
     SemiImplicit,
     /// The semi-implicit step with the secant renewal: follows exact Newton at level 1.
     Tracking,
