@@ -2,7 +2,7 @@
 //! the trapezoidal rule (Newmark γ = ½, β = ¼, thesis Eq. 2.4–2.5) or backward Euler, each step
 //! solved by Newton iterations on the sparse tangent S = c_F K_F + K_o + c_M M. A step that
 //! cannot be completed (an element inverts, Newton stalls) is retried as two half steps.
-use super::linear::SymSolver;
+use super::linear::{zeros_mapped, SymSolver};
 use super::statics::{eval_error, inf_norm};
 use crate::error::{GlossaError, Result};
 use crate::muscle::units::N_UNITS;
@@ -152,6 +152,9 @@ pub struct DynamicSolver {
     ks: Vec<f64>,
     /// The lagged schemes' first step matrix, cached across runs (see [`StartFactor`]).
     start_cache: Option<StartFactor>,
+    /// The start cache's buffers while no start is cached (allocated, pages mapped, with the
+    /// solver: a fresh simulator's first run should not pay for 1.6 MB of page faults).
+    start_spare: Option<StartFactor>,
     /// `lin.factorizations` when the solver's factor, K_F,damp, K and meta last were the cached
     /// start's (None: they are not): then a run from that start copies nothing.
     start_loaded: Option<u64>,
@@ -223,20 +226,31 @@ struct StartFactor {
 impl DynamicSolver {
     pub fn new(sys: &System) -> DynamicSolver {
         let p = &sys.pattern;
+        let lin = SymSolver::new(p.n, &p.col_ptr, &p.row_idx);
+        let lin_len = lin.factor_len();
         DynamicSolver {
-            lin: SymSolver::new(p.n, &p.col_ptr, &p.row_idx),
+            lin,
             eval: sys.new_eval(),
-            s_vals: vec![0.0; p.nnz()],
+            s_vals: zeros_mapped(p.nnz()),
             kv: vec![0.0; p.n],
             r: vec![0.0; p.n],
-            kf_damp: vec![0.0; p.nnz()],
+            kf_damp: zeros_mapped(p.nnz()),
             factored_h: None,
-            k_lag: vec![0.0; p.nnz()],
+            k_lag: zeros_mapped(p.nnz()),
             sec_q: vec![0.0; p.n],
             sec_f: vec![0.0; p.n],
             sec_act: None,
             ks: vec![0.0; p.n],
             start_cache: None,
+            start_spare: Some(StartFactor {
+                h: 0.0,
+                t: 0.0,
+                q: Vec::with_capacity(p.n),
+                l_vals: zeros_mapped(lin_len),
+                kf_damp: zeros_mapped(p.nnz()),
+                k_lag: zeros_mapped(p.nnz()),
+                meta: FactorMeta::default(),
+            }),
             start_loaded: None,
             at_start: false,
             start_check: 0,
@@ -252,7 +266,9 @@ impl DynamicSolver {
     /// Forget the cached start factorisation (call after changing the system's effects in
     /// place, as [`super::statics::StaticSolver::clear_rest_cache`]).
     pub fn clear_start_cache(&mut self) {
-        self.start_cache = None;
+        if let Some(c) = self.start_cache.take() {
+            self.start_spare = Some(c);
+        }
         self.start_loaded = None;
     }
 
@@ -295,15 +311,21 @@ impl DynamicSolver {
             .map_err(|e| eval_error(e, "dynamic step"))?;
         self.kf_damp.copy_from_slice(&self.eval.kf);
         self.factor_step_matrix(sys, h, cv, cmm, stats)?;
-        self.start_cache = Some(StartFactor {
-            h,
-            t,
-            q: q.to_vec(),
-            l_vals: self.lin.factor_values().expect("just factored").to_vec(),
-            kf_damp: self.kf_damp.clone(),
-            k_lag: self.k_lag.clone(),
-            meta: self.meta.clone(),
-        });
+        // Into the buffers allocated with the solver (or the previous cache's).
+        let mut c = self
+            .start_cache
+            .take()
+            .or_else(|| self.start_spare.take())
+            .expect("start buffers");
+        (c.h, c.t) = (h, t);
+        c.q.clear();
+        c.q.extend_from_slice(q);
+        c.l_vals
+            .copy_from_slice(self.lin.factor_values().expect("just factored"));
+        c.kf_damp.copy_from_slice(&self.kf_damp);
+        c.k_lag.copy_from_slice(&self.k_lag);
+        c.meta.clone_from(&self.meta);
+        self.start_cache = Some(c);
         self.start_loaded = Some(self.lin.factorizations);
         Ok(false)
     }

@@ -10,6 +10,17 @@ use faer::{Conj, MatMut, Par, Side};
 
 use super::supernodal::SupernodalSolve;
 
+/// n zeros whose pages are already mapped: `vec![0.0; n]` gets lazily mapped zero pages from
+/// the allocator, and their first writes (≈ 2 µs per 4 KB page fault on this VM; ≈ 600 faults
+/// in a level-1 run's first factorised step) would land in the first solve instead of in set-up.
+pub fn zeros_mapped(n: usize) -> Vec<f64> {
+    let mut v = vec![0.0; n];
+    for page in v.chunks_mut(512) {
+        page[0] = std::hint::black_box(0.0);
+    }
+    v
+}
+
 pub struct SymSolver {
     n: usize,
     col_ptr: Vec<usize>,
@@ -37,7 +48,7 @@ impl SymSolver {
             symbolic.factorize_numeric_ldlt_scratch::<f64>(Par::Seq, Default::default()),
             symbolic.solve_in_place_scratch::<f64>(1, Par::Seq),
         ]);
-        let l_vals = vec![0.0; symbolic.len_val()];
+        let l_vals = zeros_mapped(symbolic.len_val());
         let sweep = SupernodalSolve::new(&symbolic);
         SymSolver {
             sweep,

@@ -51,8 +51,8 @@ impl Eval {
     pub fn new(n: usize, nnz: usize) -> Eval {
         Eval {
             force: vec![0.0; n],
-            kf: vec![0.0; nnz],
-            ko: vec![0.0; nnz],
+            kf: crate::solve::linear::zeros_mapped(nnz),
+            ko: crate::solve::linear::zeros_mapped(nnz),
             energy: 0.0,
         }
     }
