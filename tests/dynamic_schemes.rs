@@ -70,3 +70,41 @@ fn scene_names_its_scheme_and_a_bad_one_is_refused_with_its_line() {
     assert!(err.contains("scheme_bad.toml:3:"), "{err}");
     assert!(err.contains("tracking"), "{err}");
 }
+
+/// A dynamic run reports its steps' own wall time and real-time factor beside the total (which
+/// includes the rest equilibrium before them); a static solve reports neither.
+#[test]
+fn dynamic_json_reports_the_steps_own_time() {
+    let args = [
+        "simulate",
+        "--act",
+        "GGp=0.3",
+        "--mode",
+        "dynamic",
+        "--duration",
+        "0.05",
+        "--dt",
+        "0.005",
+        "--scheme",
+        "semi-implicit",
+        "--json",
+    ];
+    let v = json_ok(&glossa(&args));
+    let s = &v["solver"];
+    let (steps, wall) = (
+        s["steps_ms"].as_f64().unwrap(),
+        s["wall_ms"].as_f64().unwrap(),
+    );
+    assert!(
+        steps > 0.0 && steps <= wall,
+        "steps {steps} ms, total {wall} ms"
+    );
+    let rt = s["realtime_factor"].as_f64().unwrap();
+    assert!(
+        (rt - 50.0 / steps).abs() < 1e-9 * rt,
+        "{rt} vs {}",
+        50.0 / steps
+    );
+    let st = json_ok(&glossa(&["simulate", "--act", "GGp=0.3", "--json"]));
+    assert!(st["solver"]["steps_ms"].is_null() && st["solver"]["realtime_factor"].is_null());
+}

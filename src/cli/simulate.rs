@@ -170,6 +170,8 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
             })
     };
     let t0 = Instant::now();
+    // Dynamic runs: the steps' own wall time (ms), without the rest equilibrium before them.
+    let mut steps_ms = None;
     let (iterations, residual) = match args.mode {
         Mode::Static => {
             let st = sim.equilibrate(&act, 0.0)?;
@@ -203,15 +205,18 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
             if let Some(r) = rec.as_mut() {
                 r.record(frame(&sim, 0.0, 0, None, 0.0));
             }
+            let mut stepping = 0.0;
             for _ in 0..steps {
                 let ts = Instant::now();
                 let n = sim.step(&mut st, &act, args.dt)?.newton_iterations;
+                let ms = ts.elapsed().as_secs_f64() * 1e3;
+                stepping += ms;
                 its += n;
                 if let Some(r) = rec.as_mut() {
-                    let ms = ts.elapsed().as_secs_f64() * 1e3;
                     r.record(frame(&sim, st.t, n, None, ms));
                 }
             }
+            steps_ms = Some(stepping);
             let mut ev = sim.system.new_eval();
             sim.system
                 .evaluate(&st.q, &act, st.t, false, &mut ev)
@@ -220,6 +225,7 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         }
     };
     let wall_ms = t0.elapsed().as_secs_f64() * 1e3;
+    let simulated_ms = (args.duration / args.dt).round().max(1.0) * args.dt * 1e3;
     crate::record::finish(rec)?;
     let posture = sim.posture();
     if posture.to_vec().iter().any(|v| !v.is_finite()) {
@@ -234,7 +240,8 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         let out = json!({
             "posture_cm": posture.0,
             "jaw_angle_deg": sim.jaw_angle_deg(),
-            "solver": {"iterations": iterations, "residual": residual, "wall_ms": wall_ms},
+            "solver": {"iterations": iterations, "residual": residual, "wall_ms": wall_ms,
+                "steps_ms": steps_ms, "realtime_factor": steps_ms.map(|ms| simulated_ms / ms)},
             "mode": format!("{:?}", args.mode).to_lowercase(),
             "level": args.level,
             "activations": acts,
@@ -252,6 +259,13 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         super::print_posture(&posture);
         println!("jaw opening: {:+.3}°", sim.jaw_angle_deg());
         println!("solver: {iterations} iterations, residual {residual:.2e}, {wall_ms:.1} ms");
+        if let Some(ms) = steps_ms {
+            println!(
+                "steps: {ms:.1} ms for {simulated_ms:.0} ms simulated ({:.1}× real time; \
+                 the rest equilibrium before them is in the total)",
+                simulated_ms / ms
+            );
+        }
     }
     Ok(())
 }
