@@ -150,7 +150,7 @@ pub struct DynamicSolver {
     sec_f: Vec<f64>,
     sec_act: Option<[f64; N_UNITS]>,
     ks: Vec<f64>,
-    /// The lagged schemes' first step matrix, cached across runs (see [`StartFactor`]).
+    /// The fast path's first step matrix, cached across runs (see [`StartFactor`]).
     start_cache: Option<StartFactor>,
     /// The start cache's buffers while no start is cached (allocated, pages mapped, with the
     /// solver: a fresh simulator's first run should not pay for 1.6 MB of page faults).
@@ -207,9 +207,9 @@ const START_SECANT_TOL: f64 = 0.5;
 /// Steps a carried damping product may be updated before it is recomputed.
 const CARRY_STEPS: u32 = 32;
 
-/// The lagged schemes' first step matrix S = (1 + βc_v) K_F + K_o + (c_M + αc_v) M at a run's
-/// start state with zero activation, factorised. The lagged step matrix is only an iteration
-/// matrix, so it is taken passive: then it depends on the start state, time and dt alone, and
+/// The one-iteration fast path's first step matrix S = (1 + βc_v) K_F + K_o + (c_M + αc_v) M at
+/// a run's start state with zero activation, factorised. The lagged step matrix is only an
+/// iteration matrix, so it is taken passive: then it depends on the start state, time and dt alone, and
 /// every later run from the same rest state (controller probes, response-time studies, the
 /// bench) starts on it without a tangent evaluation or factorisation, with results that do not
 /// depend on which run built it.
@@ -624,9 +624,10 @@ impl DynamicSolver {
         // The semi-implicit fast path's first step starts on the passive start matrix (cached
         // across runs). Not with the secant check (tracking), whose frozen damping βK_F must be
         // the active one to follow exact Newton (under contact a passive start strays 0.11 cm).
-        let fast_start = opt.lagged && !opt.secant_tol.is_finite();
-        // The damping product is carried only on the one-iteration fast path.
-        let carry = fast_start && opt.max_newton == 1 && opt.carry_damping;
+        // Lagged runs iterated to convergence keep their active start (their frozen damping
+        // βK_F is physics they converge on, and the study's lagged rows were measured so).
+        let fast_start = opt.lagged && !opt.secant_tol.is_finite() && opt.max_newton == 1;
+        let carry = fast_start && opt.carry_damping;
         let carried = std::mem::take(&mut self.carry.valid) && self.carry.v == st.v;
         if fast_start && refactor && self.at_start && st.v.iter().all(|v| *v == 0.0) {
             self.load_start_factor(sys, &st.q, st.t, h, (cv, cmm), stats)?;
