@@ -1,13 +1,18 @@
 //! Implicit dynamics M q̈ + D q̇ = Q(q) with Rayleigh damping D = αM + βK_F (thesis Eq. 2.10):
 //! the trapezoidal rule (Newmark γ = ½, β = ¼, thesis Eq. 2.4–2.5) or backward Euler, each step
 //! solved by Newton iterations on the sparse tangent S = c_F K_F + K_o + c_M M. A step that
-//! cannot be completed (an element inverts, Newton stalls) is retried as two half steps.
+//! cannot be completed (an element inverts, Newton stalls) is retried (a one-iteration step as
+//! exact Newton first) and then as two half steps. The one-iteration fast path's start cache and
+//! carried damping product live in [`fast_path`].
 use super::linear::{zeros_mapped, SymSolver};
+
+mod fast_path;
 use super::statics::{eval_error, inf_norm};
 use crate::error::{GlossaError, Result};
 use crate::muscle::units::N_UNITS;
 use crate::system::assembly::sym_upper_matvec;
 use crate::system::{Eval, System};
+use fast_path::{Carry, FactorMeta, StartFactor, CARRY_STEPS, START_SECANT_TOL};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -175,54 +180,6 @@ pub struct DynamicSolver {
     carry: Carry,
 }
 
-/// The parts of the factored step matrix S = (1 + βc_v) K_F + K_o + (cmm M + shift I) besides
-/// K_F: its few K_o entries (row, column, value; jaw terms), the diagonal shift, and whether
-/// faer factored S itself (no pivot corrected by its dynamic regularisation).
-#[derive(Debug, Clone, Default)]
-struct FactorMeta {
-    ko: Vec<(usize, usize, f64)>,
-    shift: f64,
-    exact: bool,
-}
-
-/// The fast path's damping product w = K_F,damp v for the state's velocity v. One iteration
-/// per step gives v_{n+1} = v_n + c_v Δ and S Δ = r, so K_F Δ = (r − K_o Δ − (cmm M + shift) Δ)
-/// / (1 + βc_v) costs a few vector operations instead of the K_F mat-vec (0.38 M instructions,
-/// a fifth of a level-1 step); refreshed by a mat-vec every [`CARRY_STEPS`] steps and on every
-/// new factorisation, so round-off cannot build up.
-#[derive(Debug, Clone, Default)]
-struct Carry {
-    v: Vec<f64>,
-    w: Vec<f64>,
-    r0: Vec<f64>,
-    valid: bool,
-    age: u32,
-}
-
-/// Largest secant mismatch ‖y − K₀s‖/‖y‖ at a passive start's second step that keeps the passive
-/// matrix. Level 1 from rest: GGp 0.3 0.21, GGp 0.2 + MH 0.1 + SG 0.2 0.45 (kept); GGp 0.7 +
-/// MH 0.5 + JC 0.5 0.81, whose run on the passive matrix inverts an element at 26 ms (renewed).
-const START_SECANT_TOL: f64 = 0.5;
-
-/// Steps a carried damping product may be updated before it is recomputed.
-const CARRY_STEPS: u32 = 32;
-
-/// The one-iteration fast path's first step matrix S = (1 + βc_v) K_F + K_o + (c_M + αc_v) M at
-/// a run's start state with zero activation, factorised. The lagged step matrix is only an
-/// iteration matrix, so it is taken passive: then it depends on the start state, time and dt alone, and
-/// every later run from the same rest state (controller probes, response-time studies, the
-/// bench) starts on it without a tangent evaluation or factorisation, with results that do not
-/// depend on which run built it.
-struct StartFactor {
-    h: f64,
-    t: f64,
-    q: Vec<f64>,
-    l_vals: Vec<f64>,
-    kf_damp: Vec<f64>,
-    k_lag: Vec<f64>,
-    meta: FactorMeta,
-}
-
 impl DynamicSolver {
     pub fn new(sys: &System) -> DynamicSolver {
         let p = &sys.pattern;
@@ -242,15 +199,7 @@ impl DynamicSolver {
             sec_act: None,
             ks: vec![0.0; p.n],
             start_cache: None,
-            start_spare: Some(StartFactor {
-                h: 0.0,
-                t: 0.0,
-                q: Vec::with_capacity(p.n),
-                l_vals: zeros_mapped(lin_len),
-                kf_damp: zeros_mapped(p.nnz()),
-                k_lag: zeros_mapped(p.nnz()),
-                meta: FactorMeta::default(),
-            }),
+            start_spare: Some(StartFactor::new(p.n, p.nnz(), lin_len)),
             start_loaded: None,
             at_start: false,
             start_check: 0,
@@ -261,73 +210,6 @@ impl DynamicSolver {
             meta: FactorMeta::default(),
             carry: Carry::default(),
         }
-    }
-
-    /// Forget the cached start factorisation (call after changing the system's effects in
-    /// place, as [`super::statics::StaticSolver::clear_rest_cache`]).
-    pub fn clear_start_cache(&mut self) {
-        if let Some(c) = self.start_cache.take() {
-            self.start_spare = Some(c);
-        }
-        self.start_loaded = None;
-    }
-
-    /// Whether a later lagged run starting at `q` at time `t` with step `h` would reuse the
-    /// cached start factorisation.
-    pub fn start_cached(&self, q: &[f64], t: f64, h: f64) -> bool {
-        self.start_cache
-            .as_ref()
-            .is_some_and(|c| c.h == h && c.t == t && c.q == q)
-    }
-
-    /// Make the passive start step matrix at q (time t, step h) the current factorisation,
-    /// from the cache or factored now and cached. `cv`, `cmm` are the step's velocity and mass
-    /// coefficients. Returns whether it was cached.
-    fn load_start_factor(
-        &mut self,
-        sys: &mut System,
-        q: &[f64],
-        t: f64,
-        h: f64,
-        (cv, cmm): (f64, f64),
-        stats: &mut StepStats,
-    ) -> Result<bool> {
-        if let Some(c) = self.start_cache.as_ref() {
-            if c.h == h && c.t == t && c.q == q {
-                // Solves leave the factor as it is, so after a run that did not refactor the
-                // solver still holds the cached start (1.6 MB not copied again).
-                if self.start_loaded != Some(self.lin.factorizations) {
-                    self.lin.load_factor(&c.l_vals);
-                    self.kf_damp.copy_from_slice(&c.kf_damp);
-                    self.k_lag.copy_from_slice(&c.k_lag);
-                    self.meta.clone_from(&c.meta);
-                    self.start_loaded = Some(self.lin.factorizations);
-                }
-                self.factored_h = Some(h);
-                return Ok(true);
-            }
-        }
-        sys.evaluate(q, &[0.0; N_UNITS], t, true, &mut self.eval)
-            .map_err(|e| eval_error(e, "dynamic step"))?;
-        self.kf_damp.copy_from_slice(&self.eval.kf);
-        self.factor_step_matrix(sys, h, cv, cmm, stats)?;
-        // Into the buffers allocated with the solver (or the previous cache's).
-        let mut c = self
-            .start_cache
-            .take()
-            .or_else(|| self.start_spare.take())
-            .expect("start buffers");
-        (c.h, c.t) = (h, t);
-        c.q.clear();
-        c.q.extend_from_slice(q);
-        c.l_vals
-            .copy_from_slice(self.lin.factor_values().expect("just factored"));
-        c.kf_damp.copy_from_slice(&self.kf_damp);
-        c.k_lag.copy_from_slice(&self.k_lag);
-        c.meta.clone_from(&self.meta);
-        self.start_cache = Some(c);
-        self.start_loaded = Some(self.lin.factorizations);
-        Ok(false)
     }
 
     /// Form S = K_F + βc_v K_F,damp + K_o + cmm M from `self.eval` and factor it (shifting the
@@ -536,32 +418,6 @@ impl DynamicSolver {
                 self.step_rec(sys, st, act, dt / 2.0, opt, depth + 1, stats)
             }
         }
-    }
-
-    /// w_{n+1} = K_F v_{n+1} = w_n + c_v K_F Δ after a one-iteration step (see [`Carry`]):
-    /// `self.kv` holds w_n, `self.r` the update Δ, `self.carry.r0` the residual it solved.
-    fn carry_damping(&mut self, sys: &System, cv: f64, cmm: f64, v: &[f64]) {
-        let n = v.len();
-        let c = &mut self.carry;
-        let d = &self.r;
-        // K_o Δ (symmetric, upper entries), into w before the rest is added.
-        c.w.clear();
-        c.w.resize(n, 0.0);
-        for &(i, j, k) in &self.meta.ko {
-            c.w[i] += k * d[j];
-            if i != j {
-                c.w[j] += k * d[i];
-            }
-        }
-        let f = cv / (1.0 + sys.beta * cv);
-        for i in 0..n {
-            let kfd = c.r0[i] - c.w[i] - (cmm * sys.mass[i] + self.meta.shift) * d[i];
-            c.w[i] = self.kv[i] + f * kfd;
-        }
-        c.v.clear();
-        c.v.extend_from_slice(v);
-        c.valid = true;
-        c.age += 1;
     }
 
     /// Put the state saved before a step at halving depth `d` back.
