@@ -108,8 +108,11 @@ const ACCEPTED: usize = N_UNITS + 5;
 /// Rows of the tongue and the fibres (≈ 2 kB and ≈ 7 kB per frame at level 1) per chunk:
 /// what is left to encode when a run ends is at most this many frames of them.
 pub const BIG_ROWS: usize = 64;
-/// Rows per chunk of the small per-frame entities and the scalar series (≈ 0.1 kB each).
-pub const SMALL_ROWS: usize = 1024;
+/// Rows per chunk of the small per-frame entities and the scalar series (≈ 0.1 kB each). 128,
+/// not more: what is left of them at the end is encoded while the run waits (`record_bench
+/// lagged`, 1000 fast steps: finish 17–22 ms with 1024 rows, 8.5–9.5 with 256, 7.6–9.6 with 128;
+/// 200 steps: 7–8 → 4.2–6.7 ms), against a few more chunks (+2 % file).
+pub const SMALL_ROWS: usize = 128;
 
 /// Everything but the acoustics of the frames not yet sent, per entity.
 pub struct Batch {
