@@ -83,8 +83,15 @@ pub fn bench_level(level: u32) -> Result<Value> {
     // The lagged schemes start on a passive step matrix cached per start state and dt: a
     // fresh simulator's first run factors it (cold), every later run from rest reuses it.
     sim.dynamics.clear_start_cache();
-    let dyn_cold = time_dynamics(&mut sim, &rest, &a, StepOptions::semi_implicit(), &target)?;
-    let fast = time_dynamics_runs(
+    let dyn_cold = time_dynamics(
+        &mut sim,
+        &rest,
+        &a,
+        StepOptions::semi_implicit(),
+        &target,
+        1,
+    )?;
+    let fast = time_dynamics(
         &mut sim,
         &rest,
         &a,
@@ -98,8 +105,9 @@ pub fn bench_level(level: u32) -> Result<Value> {
         &a,
         StepOptions::semi_implicit_tracking(),
         &target,
+        1,
     )?;
-    let exact = time_dynamics(&mut sim, &rest, &a, StepOptions::default(), &target)?;
+    let exact = time_dynamics(&mut sim, &rest, &a, StepOptions::default(), &target, 1)?;
     Ok(json!({
         "level": level,
         "elements": n_el,
@@ -168,10 +176,10 @@ struct DynTiming {
     realtime_max: f64,
 }
 
-/// [`time_dynamics`] repeated `runs` times (all from the same rest state): the run with the
-/// median real-time factor, with the range over all of them (one 200 ms run is ~10 ms of wall
-/// time on this VM, whose speed swings between runs).
-fn time_dynamics_runs(
+/// 40 steps of 5 ms from the rest equilibrium under `a`, `runs` times (all from the same rest
+/// state): the run with the median real-time factor, with the range over all of them (one 200 ms
+/// run is ~10 ms of wall time on this VM, whose speed swings between runs).
+fn time_dynamics(
     sim: &mut Simulator,
     rest: &[f64],
     a: &[f64; N_UNITS],
@@ -179,58 +187,44 @@ fn time_dynamics_runs(
     target: &crate::posture::Posture,
     runs: usize,
 ) -> Result<DynTiming> {
-    let mut all = (0..runs.max(1))
-        .map(|_| time_dynamics(sim, rest, a, opts, target))
-        .collect::<Result<Vec<_>>>()?;
-    all.sort_by(|x, y| x.realtime.total_cmp(&y.realtime));
-    let (lo, hi) = (all[0].realtime, all[all.len() - 1].realtime);
-    let mut mid = all.swap_remove(all.len() / 2);
-    mid.runs = runs.max(1);
-    mid.realtime_min = lo;
-    mid.realtime_max = hi;
-    Ok(mid)
-}
-
-fn time_dynamics(
-    sim: &mut Simulator,
-    rest: &[f64],
-    a: &[f64; N_UNITS],
-    opts: StepOptions,
-    target: &crate::posture::Posture,
-) -> Result<DynTiming> {
-    sim.q = rest.to_vec();
-    sim.equilibrate(&[0.0; N_UNITS], 0.0)?;
     let saved = sim.stepping;
-    sim.stepping = opts;
-    let mut st = sim.start_dynamic(a, 0.0)?;
-    let mut steps = Vec::new();
-    let mut factorizations = 0;
-    let mut run = || -> Result<()> {
+    let mut one = || -> Result<DynTiming> {
+        sim.q = rest.to_vec();
+        sim.equilibrate(&[0.0; N_UNITS], 0.0)?;
+        sim.stepping = opts;
+        let mut st = sim.start_dynamic(a, 0.0)?;
+        let (mut steps, mut factorizations) = (Vec::new(), 0);
         for _ in 0..40 {
             let t0 = Instant::now();
             factorizations += sim.step(&mut st, a, 0.005)?.factorizations;
             steps.push(t0.elapsed().as_secs_f64() * 1e3);
         }
-        Ok(())
+        let total: f64 = steps.iter().sum();
+        let first = steps[0];
+        steps.sort_by(f64::total_cmp);
+        Ok(DynTiming {
+            median: steps[steps.len() / 2],
+            max: steps[steps.len() - 1],
+            first,
+            realtime: 200.0 / total,
+            realtime_steady: 195.0 / (total - first),
+            end_cm: sim.posture().max_distance(target),
+            factorizations,
+            runs: 1,
+            realtime_min: 200.0 / total,
+            realtime_max: 200.0 / total,
+        })
     };
-    let r = run();
+    let all = (0..runs.max(1)).map(|_| one()).collect::<Result<Vec<_>>>();
     sim.stepping = saved;
-    r?;
-    let total: f64 = steps.iter().sum();
-    let first = steps[0];
-    steps.sort_by(f64::total_cmp);
-    Ok(DynTiming {
-        median: steps[steps.len() / 2],
-        max: steps[steps.len() - 1],
-        first,
-        realtime: 200.0 / total,
-        realtime_steady: 195.0 / (total - first),
-        end_cm: sim.posture().max_distance(target),
-        factorizations,
-        runs: 1,
-        realtime_min: 200.0 / total,
-        realtime_max: 200.0 / total,
-    })
+    let mut all = all?;
+    all.sort_by(|x, y| x.realtime.total_cmp(&y.realtime));
+    let (lo, hi) = (all[0].realtime, all[all.len() - 1].realtime);
+    let mut mid = all.swap_remove(all.len() / 2);
+    mid.runs = all.len() + 1;
+    mid.realtime_min = lo;
+    mid.realtime_max = hi;
+    Ok(mid)
 }
 
 /// What each effect costs: the same /i/-like pattern solved with a growing set of effects; per
@@ -415,17 +409,13 @@ pub fn bench_artisynth(dir: &std::path::Path) -> Result<Value> {
     // Cold (a fresh start-state factorisation) then warm, as for the fan meshes.
     sim.dynamics.clear_start_cache();
     let semi = StepOptions::semi_implicit();
-    let (cold, fast, dyn_err) =
-        match time_dynamics(&mut sim, &rest, &a, semi, &target).and_then(|c| {
-            Ok((
-                c,
-                time_dynamics_runs(&mut sim, &rest, &a, semi, &target, 3)?,
-            ))
-        }) {
-            Ok((c, f)) => (Some(c), Some(f), None),
-            Err(e) => (None, None, Some(e.to_string())),
-        };
-    let exact = time_dynamics(&mut sim, &rest, &a, StepOptions::default(), &target);
+    let (cold, fast, dyn_err) = match time_dynamics(&mut sim, &rest, &a, semi, &target, 1)
+        .and_then(|c| Ok((c, time_dynamics(&mut sim, &rest, &a, semi, &target, 3)?)))
+    {
+        Ok((c, f)) => (Some(c), Some(f), None),
+        Err(e) => (None, None, Some(e.to_string())),
+    };
+    let exact = time_dynamics(&mut sim, &rest, &a, StepOptions::default(), &target, 1);
     Ok(json!({
         "mesh": "artisynth",
         "elements": n_el,

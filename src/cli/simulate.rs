@@ -170,8 +170,9 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
             })
     };
     let t0 = Instant::now();
-    // Dynamic runs: the steps' own wall time (ms), without the rest equilibrium before them.
-    let mut steps_ms = None;
+    // Dynamic runs: the steps' own wall time and the time they simulate (ms), without the rest
+    // equilibrium before them.
+    let mut steps_ms: Option<(f64, f64)> = None;
     let (iterations, residual) = match args.mode {
         Mode::Static => {
             let st = sim.equilibrate(&act, 0.0)?;
@@ -216,7 +217,7 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
                     r.record(frame(&sim, st.t, n, None, ms));
                 }
             }
-            steps_ms = Some(stepping);
+            steps_ms = Some((stepping, steps as f64 * args.dt * 1e3));
             let mut ev = sim.system.new_eval();
             sim.system
                 .evaluate(&st.q, &act, st.t, false, &mut ev)
@@ -225,7 +226,6 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         }
     };
     let wall_ms = t0.elapsed().as_secs_f64() * 1e3;
-    let simulated_ms = (args.duration / args.dt).round().max(1.0) * args.dt * 1e3;
     crate::record::finish(rec)?;
     let posture = sim.posture();
     if posture.to_vec().iter().any(|v| !v.is_finite()) {
@@ -241,7 +241,8 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
             "posture_cm": posture.0,
             "jaw_angle_deg": sim.jaw_angle_deg(),
             "solver": {"iterations": iterations, "residual": residual, "wall_ms": wall_ms,
-                "steps_ms": steps_ms, "realtime_factor": steps_ms.map(|ms| simulated_ms / ms)},
+                "steps_ms": steps_ms.map(|(ms, _)| ms),
+                "realtime_factor": steps_ms.map(|(ms, sim_ms)| sim_ms / ms)},
             "mode": format!("{:?}", args.mode).to_lowercase(),
             "level": args.level,
             "activations": acts,
@@ -259,7 +260,7 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         super::print_posture(&posture);
         println!("jaw opening: {:+.3}°", sim.jaw_angle_deg());
         println!("solver: {iterations} iterations, residual {residual:.2e}, {wall_ms:.1} ms");
-        if let Some(ms) = steps_ms {
+        if let Some((ms, simulated_ms)) = steps_ms {
             println!(
                 "steps: {ms:.1} ms for {simulated_ms:.0} ms simulated ({:.1}× real time; \
                  the rest equilibrium before them is in the total)",

@@ -81,14 +81,6 @@ impl DynamicSolver {
         self.start_loaded = None;
     }
 
-    /// Whether a later lagged run starting at `q` at time `t` with step `h` would reuse the
-    /// cached start factorisation.
-    pub fn start_cached(&self, q: &[f64], t: f64, h: f64) -> bool {
-        self.start_cache
-            .as_ref()
-            .is_some_and(|c| c.h == h && c.t == t && c.q == q)
-    }
-
     /// Make the passive start step matrix at q (time t, step h) the current factorisation,
     /// from the cache or factored now and cached. `cv`, `cmm` are the step's velocity and mass
     /// coefficients. Returns whether it was cached.
