@@ -80,34 +80,14 @@ pub fn bench_level(level: u32) -> Result<Value> {
     sim.q = rest.clone();
     sim.equilibrate(&a, 0.0)?;
     let target = sim.posture();
-    // The lagged schemes start on a passive step matrix cached per start state and dt: a
-    // fresh simulator's first run factors it (cold), every later run from rest reuses it.
+    // The fast path starts on a passive step matrix cached per start state and dt: a fresh
+    // simulator's first run factors it (cold), every later run from rest reuses it.
     sim.dynamics.clear_start_cache();
-    let dyn_cold = time_dynamics(
-        &mut sim,
-        &rest,
-        &a,
-        StepOptions::semi_implicit(),
-        &target,
-        1,
-    )?;
-    let fast = time_dynamics(
-        &mut sim,
-        &rest,
-        &a,
-        StepOptions::semi_implicit(),
-        &target,
-        5,
-    )?;
-    let track = time_dynamics(
-        &mut sim,
-        &rest,
-        &a,
-        StepOptions::semi_implicit_tracking(),
-        &target,
-        1,
-    )?;
-    let exact = time_dynamics(&mut sim, &rest, &a, StepOptions::default(), &target, 1)?;
+    let mut time = |opts, runs| time_dynamics(&mut sim, &rest, &a, opts, &target, runs);
+    let dyn_cold = time(StepOptions::semi_implicit(), 1)?;
+    let fast = time(StepOptions::semi_implicit(), 5)?;
+    let track = time(StepOptions::semi_implicit_tracking(), 1)?;
+    let exact = time(StepOptions::default(), 1)?;
     Ok(json!({
         "level": level,
         "elements": n_el,
