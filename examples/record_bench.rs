@@ -83,6 +83,9 @@ fn median(mut v: Vec<f64>) -> f64 {
 /// What one run measured (ms).
 struct Run {
     wall: f64,
+    /// Solver thread creating the recorder (checking the path, copying the model, spawning the
+    /// writer).
+    create: f64,
     /// Solver thread handing frames over (`Frame::from_sim` + the channel send).
     hand: f64,
     /// In `finish`, after the last step: what the run waits for.
@@ -98,6 +101,7 @@ fn run(sim: &mut Simulator, rest: &[f64], rec: Option<&RecordOptions>, path: &st
     let (c0t, c0p) = cpu_s();
     let t0 = Instant::now();
     let mut r = rec.map(|o| Recorder::create(std::path::Path::new(path), sim, o).unwrap());
+    let create = t0.elapsed().as_secs_f64() * 1e3;
     let mut st = sim.start_dynamic(&act, 0.0).unwrap();
     let mut hand = 0.0;
     for _ in 0..steps() {
@@ -117,6 +121,7 @@ fn run(sim: &mut Simulator, rest: &[f64], rec: Option<&RecordOptions>, path: &st
     let (c1t, c1p) = cpu_s();
     Run {
         wall,
+        create: if rec.is_some() { create } else { 0.0 },
         hand,
         finish,
         cpu_solver: (c1t - c0t) * 1e3,
@@ -171,9 +176,10 @@ fn main() {
         });
         let r = run(&mut sim, &rest, has("on").then_some(&o), path);
         println!(
-            "once: {:.1} ms, hand-over {:.3} ms, finish {:.1} ms; CPU solver thread {:.1} ms, \
-             other threads {:.1} ms; frames with acoustics {}",
+            "once: {:.1} ms, create {:.3} ms, hand-over {:.3} ms, finish {:.1} ms; CPU solver \
+             thread {:.1} ms, other threads {:.1} ms; frames with acoustics {}",
             r.wall,
+            r.create,
             r.hand,
             r.finish,
             r.cpu_solver,
@@ -214,11 +220,13 @@ fn main() {
             let (a, b) = (m(&off, |r| r.wall), m(&on, |r| r.wall));
             println!(
                 "{name:20} acoustics {label:11}: {} steps {a:7.1} ms without, {b:7.1} ms \
-                 with recording ({:+.1} %); finish {:.1} ms; hand-over {:.3} ms/frame; CPU solver \
+                 with recording ({:+.1} %); create {:.2} ms, finish {:.1} ms; hand-over {:.3} \
+                 ms/frame; CPU solver \
                  thread {:.1} → {:.1} ms, other threads {:.1} → {:.1} ms; file {} kB, {} \
                  frames with acoustics (last run)",
                 steps(),
                 100.0 * (b - a) / a,
+                m(&on, |r| r.create),
                 m(&on, |r| r.finish),
                 m(&on, |r| r.hand) / steps() as f64,
                 m(&off, |r| r.cpu_solver),

@@ -117,8 +117,7 @@ fn a_short_run_reads_back_with_paths_frames_and_values() {
         "/world/posture",
         "/world/target",
         "/world/contour",
-        "/activation/GGa",
-        "/activation/JC",
+        "/activation",
         "/distance_cm",
         "/acoustics/area_function",
         "/acoustics/formants",
@@ -201,19 +200,20 @@ fn a_short_run_reads_back_with_paths_frames_and_values() {
     // Values of known frames: the activations and distances the simulator reported.
     let d = scalars(&chunks, "/distance_cm", "iteration");
     let its = scalars(&chunks, "/solver/newton_iterations", "iteration");
-    for (u, name) in glossa::muscle::units::UNIT_NAMES.iter().enumerate() {
-        let act = scalars(&chunks, &format!("/activation/{name}"), "iteration");
-        for (i, (a, _, _)) in reported.iter().enumerate() {
-            assert_eq!(act[&(i as i64)], [a[u]], "{name} at iteration {i}");
-        }
+    // The 18 activations: one entity, one scalar per unit in thesis order.
+    let act = scalars(&chunks, "/activation", "iteration");
+    assert_eq!(act.len(), 3);
+    for (i, (a, _, _)) in reported.iter().enumerate() {
+        assert_eq!(act[&(i as i64)], a.to_vec(), "activations at iteration {i}");
     }
     for (i, (_, dist, n)) in reported.iter().enumerate() {
         assert!((d[&(i as i64)][0] - dist).abs() < 1e-12);
         assert_eq!(its[&(i as i64)], [*n as f64]);
     }
-    let mh = scalars(&chunks, "/activation/MH", "sim_time");
-    assert_eq!(mh.len(), 4);
-    assert!(mh.values().all(|v| v == &[0.2]));
+    let mh = unit_index("MH").unwrap();
+    let steps = scalars(&chunks, "/activation", "sim_time");
+    assert_eq!(steps.len(), 4);
+    assert!(steps.values().all(|v| v.len() == N_UNITS && v[mh] == 0.2));
     // Formants are finite and ordered on every frame.
     let fm = scalars(&chunks, "/acoustics/formants", "sim_time");
     assert_eq!(fm.len(), 4);
@@ -232,6 +232,10 @@ fn a_short_run_reads_back_with_paths_frames_and_values() {
             .collect()
     };
     assert_eq!(named("/acoustics/formants"), ["F1", "F2", "F3", "F4"]);
+    assert_eq!(
+        named("/activation"),
+        glossa::muscle::units::UNIT_NAMES[..N_UNITS]
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -311,9 +315,39 @@ fn bad_record_names_are_rejected() {
     );
 }
 
+/// A path that cannot be opened for writing fails `create` at once, naming the file (the file
+/// itself is created on the writer thread), and a previous recording there is replaced whole.
+#[test]
+fn unwritable_paths_fail_at_create_and_old_files_are_replaced() {
+    let dir = std::env::temp_dir().join(format!("glossa-record-paths-{}", std::process::id()));
+    let taken = dir.join("taken.rrd");
+    std::fs::create_dir_all(&taken).unwrap();
+    let sim = Simulator::new(Model::default_model(1).unwrap(), &EffectOptions::default());
+    let opts = RecordOptions {
+        field: Field::Displacement,
+        acoustics: Acoustics::Off,
+        every: 1,
+    };
+    let e = Recorder::create(&taken, &sim, &opts)
+        .err()
+        .expect("a folder is not a file");
+    assert!(e.to_string().contains("taken.rrd: cannot record"), "{e}");
+    // An older, longer file at the path: the new recording is whole and readable.
+    let path = dir.join("again.rrd");
+    std::fs::write(&path, vec![7u8; 1 << 22]).unwrap();
+    let act = [0.0; N_UNITS];
+    let mut rec = Recorder::create(&path, &sim, &opts).unwrap();
+    rec.record(Frame::from_sim(&sim, &act).at_time(0.0));
+    assert_eq!(rec.finish().unwrap().frames, 1);
+    assert!(std::fs::metadata(&path).unwrap().len() < 1 << 22);
+    let (chunks, blueprint) = read(&path);
+    assert!(blueprint && times(&chunks, "/world/tongue", "sim_time").len() == 1);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 /// Frames are sent columnar, the tongue and fibres in chunks of 64 rows: 150 frames (full
 /// chunks, partial ones cut by a change of timeline and sent at finish) read back frame by
-/// frame, each with its own values; a non-finite activation is left out of its series only;
+/// frame, each with its own values; a non-finite activation leaves out that frame's activations;
 /// the fibres' colours and radii are sent on the frames whose activations changed (and again
 /// after the change of timeline), not on the frames that repeat them.
 #[test]
@@ -354,15 +388,16 @@ fn batched_frames_read_back_each_with_its_values() {
     assert_eq!(times(&chunks, "/world/tongue", "iteration").len(), 5);
     assert_eq!(times(&chunks, "/world/contour", "sim_time").len(), 145);
     assert_eq!(times(&chunks, "/world/jaw", "sim_time").len(), 145);
-    let g = scalars(&chunks, "/activation/GGp", "sim_time");
-    let gi = scalars(&chunks, "/activation/GGp", "iteration");
-    for k in 0..150 {
+    let g = scalars(&chunks, "/activation", "sim_time");
+    let gi = scalars(&chunks, "/activation", "iteration");
+    for k in (0..150).filter(|&k| k != 20) {
         let v = if on_iteration(k) {
             &gi[&(k as i64 - 70)]
         } else {
             &g[&(k as i64 * 1_000_000)]
         };
-        assert_eq!(v, &[gv(k)], "GGp of frame {k}");
+        assert_eq!(v[ggp], gv(k), "GGp of frame {k}");
+        assert_eq!(v[sty], 0.5, "SG of frame {k}");
     }
     // Fibre styles: frames 0–69 (each changed), 70 (new timeline) – 74, 75 (new timeline again)
     // – 100; none after 100, where nothing changes.
@@ -379,9 +414,10 @@ fn batched_frames_read_back_each_with_its_values() {
     let want: BTreeSet<i64> = (0..70).chain(75..=100).map(|k| k * 1_000_000).collect();
     assert_eq!(style("sim_time".into()), want);
     assert_eq!(style("iteration".into()).len(), 5);
-    let s = scalars(&chunks, "/activation/SG", "sim_time");
-    assert_eq!(s.len(), 144, "the NaN of frame 20 is left out");
-    assert!(!s.contains_key(&20_000_000) && s.values().all(|v| v == &[0.5]));
+    // Frame 20's NaN (SG) leaves that frame's activations out, and nothing else of it.
+    assert_eq!(g.len(), 144, "the activations of frame 20 are left out");
+    assert!(!g.contains_key(&20_000_000));
+    assert!(times(&chunks, "/world/tongue", "sim_time").contains(&20_000_000));
     // Every tongue row is a whole surface, coloured per vertex.
     let pos = rerun::Mesh3D::descriptor_vertex_positions().component;
     let col = rerun::Mesh3D::descriptor_vertex_colors().component;

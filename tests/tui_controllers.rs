@@ -144,12 +144,12 @@ fn tui_script_target_file_and_recording() {
     for m in re_log_encoding::rrd::DecoderApp::decode_eager(f).unwrap() {
         if let rerun::external::re_log_types::LogMsg::ArrowMsg(_, msg) = m.unwrap() {
             let c = rerun::log::Chunk::from_arrow_msg(&msg).unwrap();
-            if c.entity_path().to_string() != "/activation/GGp" {
+            if c.is_static() || c.entity_path().to_string() != "/activation" {
                 continue;
             }
             let tc = &c.timelines()[&"iteration".into()];
             for (t, v) in tc.times_raw().iter().zip(c.iter_slices::<f64>(id)) {
-                ggp.insert(*t, v[0]);
+                ggp.insert(*t, v[glossa::muscle::units::unit_index("GGp").unwrap()]);
             }
         }
     }

@@ -10,7 +10,7 @@ use super::columns::{colours, column, f32s, strips, vec3s};
 use super::geometry::Scene;
 use super::state::{activation_colour, surface_colours};
 use super::{Field, Frame, ITERATION_TIMELINE, TIME_TIMELINE};
-use crate::muscle::units::{N_UNITS, UNIT_NAMES};
+use crate::muscle::units::N_UNITS;
 use nalgebra::{Matrix3, Vector3};
 use rerun::{RecordingStream, RecordingStreamResult, TimeColumn};
 
@@ -62,7 +62,7 @@ impl Rows {
     }
 }
 
-/// One scalar series (`activation/GGp`, `distance_cm`, …): finite values only (no NaN in the
+/// One scalar series (`distance_cm`, `jaw_angle_deg`, …): finite values only (no NaN in the
 /// file), so its rows are a subset of the frames.
 struct Series {
     path: String,
@@ -97,13 +97,44 @@ impl Series {
     }
 }
 
-// Indices of the fixed series after the 18 activations.
-const DISTANCE: usize = N_UNITS;
-const JAW_ANGLE: usize = N_UNITS + 1;
-const NEWTON: usize = N_UNITS + 2;
-const WALL_MS: usize = N_UNITS + 3;
-const RESIDUAL: usize = N_UNITS + 4;
-const ACCEPTED: usize = N_UNITS + 5;
+/// The 18 activations as one entity, `activation`, with 18 scalars per row (instance k is unit
+/// k, named by a static `SeriesLines`): one chunk per batch instead of 18, each costing the
+/// encoder as much as the data of all of them. A frame with a non-finite activation has no
+/// row (no NaN in the file; the instances must stay the units).
+#[derive(Default)]
+struct Activations {
+    rows: Rows,
+    v: Vec<f64>,
+}
+
+impl Activations {
+    fn push(&mut self, f: &Frame) {
+        if f.activations.iter().all(|a| a.is_finite()) {
+            self.rows.push(stamp(f));
+            self.v.extend_from_slice(&f.activations);
+        }
+    }
+    fn send(&mut self, rec: &RecordingStream) -> RecordingStreamResult<()> {
+        if self.rows.n > 0 {
+            rec.send_columns(
+                "activation",
+                self.rows.indexes(),
+                rerun::Scalars::new(self.v.drain(..))
+                    .columns(std::iter::repeat_n(N_UNITS, self.rows.n))?,
+            )?;
+        }
+        self.rows.clear();
+        Ok(())
+    }
+}
+
+// Indices of the scalar series.
+const DISTANCE: usize = 0;
+const JAW_ANGLE: usize = 1;
+const NEWTON: usize = 2;
+const WALL_MS: usize = 3;
+const RESIDUAL: usize = 4;
+const ACCEPTED: usize = 5;
 
 /// Rows of the tongue and the fibres (≈ 2 kB and ≈ 7 kB per frame at level 1) per chunk:
 /// what is left to encode when a run ends is at most this many frames of them.
@@ -143,6 +174,7 @@ pub struct Batch {
     contour_len: Vec<usize>,
     target_rows: Rows,
     target: Vec<f32>,
+    acts: Activations,
     series: Vec<Series>,
     segs: Vec<crate::acoustics::area3d::Seg>,
 }
@@ -171,20 +203,16 @@ fn points2(p: &crate::posture::Posture, out: &mut Vec<f32>) {
 
 impl Batch {
     pub fn new(scene: &Scene) -> Batch {
-        let mut series: Vec<Series> = UNIT_NAMES
-            .iter()
-            .map(|n| Series::new(format!("activation/{n}")))
-            .collect();
-        for p in [
+        let series = [
             "distance_cm",
             "jaw_angle_deg",
             "solver/newton_iterations",
             "solver/wall_ms",
             "solver/residual_n",
             "controller/accepted",
-        ] {
-            series.push(Series::new(p));
-        }
+        ]
+        .map(Series::new)
+        .into();
         Batch {
             key: None,
             big: Rows::default(),
@@ -210,6 +238,7 @@ impl Batch {
             contour_len: Vec::new(),
             target_rows: Rows::default(),
             target: Vec::new(),
+            acts: Activations::default(),
             series,
             segs: Vec::new(),
         }
@@ -298,10 +327,7 @@ impl Batch {
             }
         }
         self.contour_len.push(self.segs.len());
-        // Scalars: one entity per unit (`activation/GGp`, … — what other tools read back).
-        for u in 0..N_UNITS {
-            self.series[u].push(f, f.activations[u]);
-        }
+        self.acts.push(f);
         self.series[JAW_ANGLE].push(f, th.to_degrees());
         if let Some(s) = &f.solver {
             self.series[NEWTON].push(f, s.newton_iterations as f64);
@@ -441,6 +467,9 @@ impl Batch {
                 )?],
             )?;
             self.target_rows.clear();
+        }
+        if due(&self.acts.rows, SMALL_ROWS) {
+            self.acts.send(rec)?;
         }
         for sr in &mut self.series {
             if due(&sr.rows, SMALL_ROWS) {

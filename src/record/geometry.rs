@@ -44,19 +44,53 @@ pub struct Scene {
     pub lips: Option<LipTable>,
 }
 
+/// What a recording needs of the model, copied on the solver's thread when it starts: plain
+/// clones only (≈ 0.1 ms at level 1); the surface, the area-function extractor and the lip table
+/// are derived from it on the writer thread ([`Scene::build`], ≈ 0.3–0.6 ms there).
+pub struct ModelCopy {
+    mesh: crate::speaker::mesh::HexMesh,
+    rest: Vec<Vector3<f64>>,
+    n_nodes: usize,
+    elements: Arc<Vec<Hex8Ref>>,
+    fibres: Vec<Vec<Fibre>>,
+    wall: TriSurface,
+    jaw: TriSurface,
+    hinge: Vector3<f64>,
+    hyoid_com: usize,
+    speaker: Speaker,
+}
+
+impl ModelCopy {
+    pub fn of(sim: &Simulator) -> ModelCopy {
+        let m = &sim.model;
+        ModelCopy {
+            mesh: m.mesh.clone(),
+            rest: m.points.rest.clone(),
+            n_nodes: m.n_nodes,
+            elements: m.elements.clone(),
+            fibres: m.units.clone(),
+            wall: m.wall.clone(),
+            jaw: m.jaw_surface.clone(),
+            hinge: m.points.hinge.centre,
+            hyoid_com: m.hyoid_com,
+            speaker: m.speaker.clone(),
+        }
+    }
+}
+
 impl Scene {
+    /// The whole scene, nearest units included (what tests compare a recording with).
     pub fn from_sim(sim: &Simulator) -> Scene {
-        let mut s = Scene::copy(sim);
+        let mut s = Scene::build(ModelCopy::of(sim));
         s.find_nearest_units();
         s
     }
 
-    /// Everything but `nearest_unit` (left empty): the copy the solver's thread makes when a
-    /// recording starts; the writer thread then calls [`Scene::find_nearest_units`] (a search
-    /// over every fibre point per surface node, ≈ 5 M instructions at level 1).
-    pub(super) fn copy(sim: &Simulator) -> Scene {
-        let m = &sim.model;
-        let rest = m.points.rest.clone();
+    /// Everything but `nearest_unit` (left empty), derived on the writer thread from the copy
+    /// the solver's thread made; the writer then calls [`Scene::find_nearest_units`] for the
+    /// activation field (a search over every fibre point per surface node, ≈ 5 M instructions
+    /// at level 1).
+    pub fn build(m: ModelCopy) -> Scene {
         let quads = m.mesh.boundary_quads();
         let mut index = vec![u32::MAX; m.n_nodes];
         let mut surface_nodes = Vec::new();
@@ -80,20 +114,20 @@ impl Scene {
         let v = m.speaker.hyoid.volume.max(0.1); // cm³
         let a = (v / 10.0).cbrt();
         Scene {
-            rest,
+            extractor: Extractor::from_mesh(&m.mesh),
+            rest: m.rest,
             n_nodes: m.n_nodes,
-            elements: m.elements.clone(),
+            elements: m.elements,
             surface_nodes,
             triangles,
             nearest_unit: Vec::new(),
-            fibres: m.units.clone(),
-            wall: m.wall.clone(),
-            jaw: m.jaw_surface.clone(),
-            hinge: m.points.hinge.centre,
+            fibres: m.fibres,
+            wall: m.wall,
+            jaw: m.jaw,
+            hinge: m.hinge,
             hyoid_com: m.hyoid_com,
             hyoid_half: [a, 0.5 * a, 2.5 * a],
-            speaker: m.speaker.clone(),
-            extractor: Extractor::new(m),
+            speaker: m.speaker,
             lips: LipTable::builtin().ok(),
         }
     }
@@ -235,13 +269,10 @@ pub fn log_static(rec: &RecordingStream, scene: &Scene) -> rerun::RecordingStrea
             .with_colors([rerun::Color::from_rgb(120, 120, 120)])
             .with_radii([0.02]),
     )?;
-    let names: Vec<&str> = UNIT_NAMES[..N_UNITS].to_vec();
+    // Names of the 18 activation series (batch.rs logs them as one entity, in thesis order).
     rec.log_static(
-        "units",
-        &rerun::TextDocument::new(format!(
-            "The 18 control units, thesis order: {}",
-            names.join(" ")
-        )),
+        "activation",
+        &rerun::SeriesLines::new().with_names(UNIT_NAMES[..N_UNITS].iter().copied()),
     )?;
     Ok(())
 }

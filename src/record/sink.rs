@@ -4,7 +4,7 @@
 //! (status 130), so a Ctrl-C leaves a complete, valid file.
 use super::batch::Batch;
 use super::file::{RawFileSink, WriteError};
-use super::geometry::{log_static, Scene};
+use super::geometry::{log_static, ModelCopy, Scene};
 use super::state::log_acoustics;
 use super::{blueprint, Acoustics, Field, Frame, RecordOptions, APP_ID};
 use crate::error::{GlossaError, Result};
@@ -119,28 +119,26 @@ pub struct Recorder {
 }
 
 impl Recorder {
-    /// Create the file (and its folder) and start the writer, which writes the blueprint and
-    /// the static scene first.
+    /// Check that the file can be written (creating its folder) and start the writer, which
+    /// creates the file, then writes the blueprint and the static scene first. The solver's
+    /// thread only copies the model: creating the file (truncating a previous recording of a
+    /// few MB took 2.4–3.2 ms on this VM, 15 fast steps), opening the rerun stream (0.3–0.6 ms)
+    /// and deriving the scene (0.3–0.7 ms) happen on the writer while the simulation runs.
     pub fn create(path: &Path, sim: &Simulator, opts: &RecordOptions) -> Result<Recorder> {
         let name = path.display().to_string();
         if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
             std::fs::create_dir_all(dir)
                 .map_err(|e| GlossaError::io(dir.display().to_string(), e))?;
         }
-        let write_error = WriteError::default();
-        let file = RawFileSink::create(path, write_error.clone())
+        // Opened without truncating: the error, if any, is the one creating it would give.
+        std::fs::OpenOptions::new()
+            .write(true)
+            .create(true)
+            .truncate(false)
+            .open(path)
             .map_err(|e| GlossaError::Invalid(format!("{name}: cannot record: {e}")))?;
-        // The sink given at construction: `set_sink` on a buffered stream would make the
-        // solver's thread wait for a hand-shake with rerun's forwarding thread.
-        let sinks: Vec<Box<dyn rerun::sink::LogSink>> = vec![Box::new(file)];
-        let rec = rerun::RecordingStreamBuilder::new(APP_ID)
-            .set_sinks(sinks)
-            .map_err(|e| GlossaError::Invalid(format!("{name}: cannot record: {e}")))?;
-        // Only the two timelines of the issue (simulated time, controller iteration); the
-        // wall-clock `log_time` column would be a third one and cost encoding in every chunk.
-        rec.set_log_time_enabled(false);
         let start = Instant::now();
-        let mut scene = Scene::copy(sim);
+        let model = ModelCopy::of(sim);
         let (tx, rx) = channel();
         let done = Arc::new(Done::default());
         let d2 = done.clone();
@@ -148,12 +146,22 @@ impl Recorder {
         let q2 = queued.clone();
         let every = opts.every.max(1);
         let opts = opts.clone();
+        let file = path.to_path_buf();
         let handle = std::thread::Builder::new()
             .name("glossa-record".into())
             .spawn(move || {
-                // The layout, the static scene and what is searched once from it, on this
-                // thread rather than the solver's (≈ 1 M instructions at level 1, ≈ 6 M with
-                // the activation field's nearest-unit search).
+                let write_error = WriteError::default();
+                let rec = match open_stream(&file, write_error.clone()) {
+                    Ok(rec) => rec,
+                    Err(e) => {
+                        d2.set();
+                        return Err(format!("cannot record: {e}"));
+                    }
+                };
+                // The scene, the layout and what is searched once from it, on this thread
+                // rather than the solver's (≈ 6 M instructions with the activation field's
+                // nearest-unit search).
+                let mut scene = Scene::build(model);
                 if opts.field == Field::Activation {
                     scene.find_nearest_units();
                 }
@@ -249,6 +257,24 @@ impl Drop for Recorder {
             let _ = self.close();
         }
     }
+}
+
+/// The file (created, truncated) and the rerun stream writing into it.
+fn open_stream(
+    path: &Path,
+    write_error: WriteError,
+) -> std::result::Result<rerun::RecordingStream, String> {
+    let file = RawFileSink::create(path, write_error).map_err(|e| e.to_string())?;
+    // The sink given at construction: `set_sink` on a buffered stream would wait for a
+    // hand-shake with rerun's forwarding thread.
+    let sinks: Vec<Box<dyn rerun::sink::LogSink>> = vec![Box::new(file)];
+    let rec = rerun::RecordingStreamBuilder::new(APP_ID)
+        .set_sinks(sinks)
+        .map_err(|e| e.to_string())?;
+    // Only the two timelines of the issue (simulated time, controller iteration); the
+    // wall-clock `log_time` column would be a third one and cost encoding in every chunk.
+    rec.set_log_time_enabled(false);
+    Ok(rec)
 }
 
 /// The blueprint, the static entities and the `recording` note, before any frame.

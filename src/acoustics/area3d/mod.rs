@@ -97,8 +97,13 @@ pub struct Extractor {
 
 impl Extractor {
     pub fn new(model: &Model) -> Extractor {
+        Extractor::from_mesh(&model.mesh)
+    }
+
+    /// From the tongue mesh alone (what a recording's writer thread has of the model).
+    pub fn from_mesh(mesh: &crate::speaker::mesh::HexMesh) -> Extractor {
         Extractor {
-            surface: TongueSurface::new(&model.mesh),
+            surface: TongueSurface::new(mesh),
             n_planes: N_PLANES,
         }
     }
