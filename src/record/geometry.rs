@@ -45,8 +45,9 @@ pub struct Scene {
 }
 
 /// What a recording needs of the model, copied on the solver's thread when it starts: plain
-/// clones only (≈ 0.1 ms at level 1); the surface, the area-function extractor and the lip table
-/// are derived from it on the writer thread ([`Scene::build`], ≈ 0.3–0.6 ms there).
+/// clones only (`Recorder::create` as a whole takes 0.27–0.34 ms at level 1); the surface, the
+/// area-function extractor and the lip table are derived from it on the writer thread
+/// ([`Scene::build`]; 0.3–0.7 ms with the copies when both ran on the solver's thread).
 pub struct ModelCopy {
     mesh: crate::speaker::mesh::HexMesh,
     rest: Vec<Vector3<f64>>,

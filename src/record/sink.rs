@@ -122,7 +122,7 @@ impl Recorder {
     /// Check that the file can be written (creating its folder) and start the writer, which
     /// creates the file, then writes the blueprint and the static scene first. The solver's
     /// thread only copies the model: creating the file (truncating a previous recording of a
-    /// few MB took 2.4–3.2 ms on this VM, 15 fast steps), opening the rerun stream (0.3–0.6 ms)
+    /// few MB took 2.4–3.2 ms on this VM, 15–20 fast steps), opening the rerun stream (0.3–0.6 ms)
     /// and deriving the scene (0.3–0.7 ms) happen on the writer while the simulation runs.
     pub fn create(path: &Path, sim: &Simulator, opts: &RecordOptions) -> Result<Recorder> {
         let name = path.display().to_string();
