@@ -166,7 +166,6 @@ impl Recorder {
                     scene.find_nearest_units();
                 }
                 let r = log_start(&rec, &scene, &opts)
-                    .map_err(|e| e.to_string())
                     .and_then(|_| write_loop(&rec, &scene, &opts, &rx, &q2, start));
                 // Flush the batcher and close the file (the footer is written on drop).
                 let _ = rec.flush_blocking();
@@ -277,14 +276,17 @@ fn open_stream(
     Ok(rec)
 }
 
-/// The blueprint, the static entities and the `recording` note, before any frame.
+/// The blueprint, the static entities and the `recording` note, before any frame; then rerun's
+/// batcher is told to pass the static entities on (it holds row-wise logs until its 200 ms tick
+/// or a flush: a short run would otherwise encode them after its last step).
 fn log_start(
     rec: &rerun::RecordingStream,
     scene: &Scene,
     opts: &RecordOptions,
-) -> rerun::RecordingStreamResult<()> {
-    blueprint::send(rec)?;
-    log_static(rec, scene)?;
+) -> std::result::Result<(), String> {
+    let err = |e: rerun::RecordingStreamError| e.to_string();
+    blueprint::send(rec).map_err(err)?;
+    log_static(rec, scene).map_err(err)?;
     rec.log_static(
         "recording",
         &rerun::TextDocument::new(format!(
@@ -294,6 +296,8 @@ fn log_start(
             opts.acoustics.describe()
         )),
     )
+    .map_err(err)?;
+    rec.flush_async().map_err(|e| e.to_string())
 }
 
 /// Convert and log frames until `Finish`; the acoustics on the cadence of `opts.acoustics`
