@@ -47,6 +47,10 @@ pub trait Effect: Send {
     fn is_fem(&self) -> bool {
         false
     }
+    /// A unilateral contact (its stiffness switches on when a gap closes).
+    fn is_contact(&self) -> bool {
+        false
+    }
     /// Whether its stiffness keeps the system symmetric (all built-in effects do).
     fn symmetric(&self) -> bool {
         true

@@ -108,3 +108,34 @@ fn dynamic_json_reports_the_steps_own_time() {
     let st = json_ok(&glossa(&["simulate", "--act", "GGp=0.3", "--json"]));
     assert!(st["solver"]["steps_ms"].is_null() && st["solver"]["realtime_factor"].is_null());
 }
+
+/// With contact the one-factorisation scheme fails on this pattern (its frozen tangent does not
+/// see the tongue reach the palate) and says which scheme to use instead; that one runs it.
+#[test]
+fn semi_implicit_with_contact_fails_with_a_hint_and_tracking_runs_it() {
+    let run = |scheme: &str| {
+        glossa(&[
+            "simulate",
+            "--act",
+            "GGp=0.2,MH=0.1",
+            "--mode",
+            "dynamic",
+            "--contact",
+            "all",
+            "--scheme",
+            scheme,
+            "--json",
+        ])
+    };
+    let semi = run("semi-implicit");
+    let err = String::from_utf8_lossy(&semi.stderr);
+    assert!(!semi.status.success(), "{err}");
+    assert!(
+        err.contains("failed after 4 halvings")
+            && err.contains("hint: the semi-implicit scheme is for contact-free scenes")
+            && err.lines().count() == 1,
+        "{err}"
+    );
+    let v = json_ok(&run("tracking"));
+    assert!(v["posture_cm"].as_array().unwrap().len() == 12);
+}

@@ -74,6 +74,9 @@ impl Effect for ContactEffect {
     fn name(&self) -> String {
         format!("contact {}", self.label)
     }
+    fn is_contact(&self) -> bool {
+        true
+    }
     fn declare(&mut self, pb: &mut PatternBuilder) {
         self.slots = self.nodes.iter().map(|&n| pb.slot(n, n)).collect();
         if let Carrier::Jaw { dof, anchor, .. } = self.carrier {

@@ -408,8 +408,20 @@ impl DynamicSolver {
                     self.restore(st, d);
                 }
                 if depth >= opt.max_halvings {
+                    // The one-iteration scheme's frozen tangent does not see a contact closing:
+                    // its accepted steps overshoot into the wall until one cannot be solved.
+                    let hint = if opt.max_newton == 1
+                        && opt.lagged
+                        && opt.secant_tol.is_infinite()
+                        && sys.has_contact()
+                    {
+                        " (hint: the semi-implicit scheme is for contact-free scenes; with \
+                         contact use the tracking or exact scheme)"
+                    } else {
+                        ""
+                    };
                     return Err(GlossaError::Solver(format!(
-                        "dynamic step at t = {:.4} s failed after {} halvings: {e}",
+                        "dynamic step at t = {:.4} s failed after {} halvings: {e}{hint}",
                         st.t, depth
                     )));
                 }

@@ -186,6 +186,11 @@ impl System {
         }
     }
 
+    /// Whether any effect is a unilateral contact.
+    pub fn has_contact(&self) -> bool {
+        self.effects.iter().any(|e| e.is_contact())
+    }
+
     /// Find the effect of a type by downcasting its name (read-out helpers use this).
     pub fn effect_names(&self) -> Vec<String> {
         self.stats.iter().map(|s| s.name.clone()).collect()
