@@ -99,6 +99,8 @@ fn a_short_run_reads_back_with_paths_frames_and_values() {
         rec.record(Frame::from_sim(&sim, &act).at_time(ds.t));
     }
     let last_x = sim.positions();
+    let last_acoustics =
+        glossa::record::state::acoustics(&scene, &Frame::from_sim(&sim, &act).at_time(ds.t));
     let summary = rec.finish().unwrap();
     assert_eq!(summary.frames, 7);
 
@@ -214,6 +216,39 @@ fn a_short_run_reads_back_with_paths_frames_and_values() {
     let steps = scalars(&chunks, "/activation", "sim_time");
     assert_eq!(steps.len(), 4);
     assert!(steps.values().all(|v| v.len() == N_UNITS && v[mh] == 0.2));
+    // The last frame's area function: one bar per section, the section lengths (widths) those
+    // of the extractor's profile; its formants the extractor's F1–F4.
+    let (profile, hz) = last_acoustics.expect("the last frame's tract extracts");
+    let wid = rerun::BarChart::descriptor_widths().component;
+    let last_t = (0.02e9_f64).round() as i64;
+    let mut widths = None;
+    for c in chunks
+        .iter()
+        .filter(|c| c.entity_path().to_string() == "/acoustics/area_function" && !c.is_static())
+    {
+        let Some(tc) = c.timelines().get(&"sim_time".into()) else {
+            continue;
+        };
+        for (t, w) in tc.times_raw().iter().zip(c.iter_slices::<f32>(wid)) {
+            if *t == last_t {
+                widths = Some(w.to_vec());
+            }
+        }
+    }
+    let mut start = 0.0;
+    let want: Vec<f32> = profile
+        .iter()
+        .map(|p| {
+            let len = 2.0 * (p[0] - start);
+            start += len;
+            len as f32
+        })
+        .collect();
+    assert_eq!(widths.expect("a bar chart at 20 ms"), want);
+    assert_eq!(
+        scalars(&chunks, "/acoustics/formants", "sim_time")[&last_t],
+        hz
+    );
     // Formants are finite and ordered on every frame.
     let fm = scalars(&chunks, "/acoustics/formants", "sim_time");
     assert_eq!(fm.len(), 4);

@@ -7,12 +7,13 @@
 //! shows the latest at any time, as before). Same entities, components and time stamps
 //! otherwise as a row-wise log of each frame.
 use super::columns::{colours, column, f32s, strips, vec3s};
+use super::file::{Out, WriteResult};
 use super::geometry::Scene;
-use super::state::{activation_colour, surface_colours};
+use super::state::{activation_colour, log_acoustics_error, surface_colours, FrameAcoustics};
 use super::{Field, Frame, ITERATION_TIMELINE, TIME_TIMELINE};
 use crate::muscle::units::N_UNITS;
 use nalgebra::{Matrix3, Vector3};
-use rerun::{RecordingStream, RecordingStreamResult, TimeColumn};
+use rerun::TimeColumn;
 
 /// The time stamps of one frame (either timeline or both).
 type Stamp = (Option<f64>, Option<i64>);
@@ -84,9 +85,9 @@ impl Series {
             self.v.push(v);
         }
     }
-    fn send(&mut self, rec: &RecordingStream) -> RecordingStreamResult<()> {
+    fn send(&mut self, out: &mut Out) -> WriteResult<()> {
         if self.rows.n > 0 {
-            rec.send_columns(
+            out.send_columns(
                 self.path.as_str(),
                 self.rows.indexes(),
                 rerun::Scalars::new(self.v.drain(..)).columns_of_unit_batches()?,
@@ -114,9 +115,9 @@ impl Activations {
             self.v.extend_from_slice(&f.activations);
         }
     }
-    fn send(&mut self, rec: &RecordingStream) -> RecordingStreamResult<()> {
+    fn send(&mut self, out: &mut Out) -> WriteResult<()> {
         if self.rows.n > 0 {
-            rec.send_columns(
+            out.send_columns(
                 "activation",
                 self.rows.indexes(),
                 rerun::Scalars::new(self.v.drain(..))
@@ -124,6 +125,80 @@ impl Activations {
             )?;
         }
         self.rows.clear();
+        Ok(())
+    }
+}
+
+/// Area functions and F1–F4 of the frames that carry them, sent columnar with the small
+/// entities: logged row-wise, each would be a chunk per frame and entity (rerun's batcher used
+/// to merge them; this writer has none). A tract that could not be extracted is logged at once
+/// as a text entry.
+#[derive(Default)]
+struct AcousticRows {
+    rows: Rows,
+    /// Per row: section areas (cm²) and centres (cm from the glottis) as 1-D tensors, and the
+    /// section lengths (cm), `width_lens[k]` of them.
+    values: Vec<rerun::components::TensorData>,
+    abscissa: Vec<rerun::components::TensorData>,
+    widths: Vec<f32>,
+    width_lens: Vec<usize>,
+    /// F1–F4 (Hz) of the rows whose formants are all finite (no NaN in the file).
+    hz_rows: Rows,
+    hz: Vec<f64>,
+    hz_lens: Vec<usize>,
+}
+
+impl AcousticRows {
+    fn push(&mut self, out: &mut Out, f: &Frame, a: &FrameAcoustics) -> WriteResult<()> {
+        let (profile, hz) = match a {
+            Ok(v) => v,
+            Err(e) => return log_acoustics_error(out, f, e),
+        };
+        let x: Vec<f64> = profile.iter().map(|p| p[0]).collect();
+        let y: Vec<f64> = profile.iter().map(|p| p[1]).collect();
+        let mut start = 0.0;
+        for c in &x {
+            let len = 2.0 * (c - start);
+            self.widths.push(len as f32);
+            start += len;
+        }
+        self.width_lens.push(x.len());
+        self.values.push(y.as_slice().into());
+        self.abscissa.push(x.as_slice().into());
+        self.rows.push(stamp(f));
+        if !hz.is_empty() && hz.iter().all(|v| v.is_finite()) {
+            self.hz_rows.push(stamp(f));
+            self.hz.extend_from_slice(hz);
+            self.hz_lens.push(hz.len());
+        }
+        Ok(())
+    }
+
+    fn send(&mut self, out: &mut Out) -> WriteResult<()> {
+        if self.rows.n > 0 {
+            let bars = rerun::BarChart::update_fields()
+                .with_many_values(self.values.drain(..))
+                .with_many_abscissa(self.abscissa.drain(..))
+                .columns_of_unit_batches()?;
+            let widths = rerun::BarChart::update_fields()
+                .with_widths(self.widths.drain(..))
+                .columns(self.width_lens.drain(..).collect::<Vec<_>>())?;
+            out.send_columns(
+                "acoustics/area_function",
+                self.rows.indexes(),
+                bars.chain(widths),
+            )?;
+        }
+        if self.hz_rows.n > 0 {
+            out.send_columns(
+                "acoustics/formants",
+                self.hz_rows.indexes(),
+                rerun::Scalars::new(self.hz.drain(..))
+                    .columns(self.hz_lens.drain(..).collect::<Vec<_>>())?,
+            )?;
+        }
+        self.rows.clear();
+        self.hz_rows.clear();
         Ok(())
     }
 }
@@ -175,6 +250,7 @@ pub struct Batch {
     target_rows: Rows,
     target: Vec<f32>,
     acts: Activations,
+    acoustics: AcousticRows,
     series: Vec<Series>,
     segs: Vec<crate::acoustics::area3d::Seg>,
 }
@@ -239,6 +315,7 @@ impl Batch {
             target_rows: Rows::default(),
             target: Vec::new(),
             acts: Activations::default(),
+            acoustics: AcousticRows::default(),
             series,
             segs: Vec::new(),
         }
@@ -247,15 +324,15 @@ impl Batch {
     /// Buffer one frame (sending the batch first if its timelines differ).
     pub fn push(
         &mut self,
-        rec: &RecordingStream,
+        out: &mut Out,
         scene: &Scene,
         f: &Frame,
         field: Field,
-    ) -> RecordingStreamResult<()> {
+    ) -> WriteResult<()> {
         let key = (f.time_s.is_some(), f.iteration.is_some());
         if self.key.is_some_and(|k| k != key) {
             // Data on one timeline is not seen on the other: the fibres' style is sent again.
-            self.finish(rec)?;
+            self.finish(out)?;
         }
         self.key = Some(key);
         let st = stamp(f);
@@ -342,11 +419,27 @@ impl Batch {
         Ok(())
     }
 
+    /// Buffer a frame's area function and formants (computed by [`acoustics`]), stamped with
+    /// the frame's own times: they may come after later frames (the last frame's, at finish).
+    pub fn push_acoustics(
+        &mut self,
+        out: &mut Out,
+        f: &Frame,
+        a: &FrameAcoustics,
+    ) -> WriteResult<()> {
+        self.acoustics.push(out, f, a)
+    }
+
+    /// Send the buffered area functions and formants now (after the last frame's).
+    pub fn send_acoustics(&mut self, out: &mut Out) -> WriteResult<()> {
+        self.acoustics.send(out)
+    }
+
     /// Send everything buffered and forget the fibres' shown style (at the end of the recording
     /// or when the timelines change: data on one timeline is not seen on the other).
-    pub fn finish(&mut self, rec: &RecordingStream) -> RecordingStreamResult<()> {
+    pub fn finish(&mut self, out: &mut Out) -> WriteResult<()> {
         self.last_act = None;
-        self.send(rec, true)?;
+        self.send(out, true)?;
         self.key = None;
         Ok(())
     }
@@ -356,7 +449,7 @@ impl Batch {
     /// entities and the scalar series every [`SMALL_ROWS`] — a chunk costs the encoder
     /// ≈ 0.3–0.5 M instructions whatever its size, so small data waits for many rows.
     /// Returns whether the big entities were sent.
-    pub fn send(&mut self, rec: &RecordingStream, force: bool) -> RecordingStreamResult<bool> {
+    pub fn send(&mut self, out: &mut Out, force: bool) -> WriteResult<bool> {
         let due = |rows: &Rows, at: usize| rows.n > 0 && (force || rows.n >= at);
         let big = due(&self.big, BIG_ROWS);
         if big {
@@ -364,7 +457,7 @@ impl Batch {
             let idx = self.big.indexes();
             let per = |total: usize| std::iter::repeat_n(total / n, n);
             let nv = self.tongue_col.len();
-            rec.send_columns(
+            out.send_columns(
                 "world/tongue",
                 idx.clone(),
                 [
@@ -382,7 +475,7 @@ impl Batch {
             )?;
             let ns = self.strip_lens.len();
             let lens = (0..n).flat_map(|_| self.strip_lens.iter().copied());
-            rec.send_columns(
+            out.send_columns(
                 "world/fibres",
                 idx,
                 [column(
@@ -396,7 +489,7 @@ impl Batch {
         if due(&self.style_rows, BIG_ROWS) {
             let ns = self.style_rows.n;
             let per = std::iter::repeat_n(self.strip_lens.len(), ns);
-            rec.send_columns(
+            out.send_columns(
                 "world/fibres",
                 self.style_rows.indexes(),
                 [
@@ -417,7 +510,7 @@ impl Batch {
         if due(&self.small, SMALL_ROWS) {
             let n = self.small.n;
             let idx = self.small.indexes();
-            rec.send_columns(
+            out.send_columns(
                 "world/jaw",
                 idx.clone(),
                 rerun::Transform3D::update_fields()
@@ -425,7 +518,7 @@ impl Batch {
                     .with_many_mat3x3(self.jaw_m.drain(..))
                     .columns_of_unit_batches()?,
             )?;
-            rec.send_columns(
+            out.send_columns(
                 "world/hyoid",
                 idx.clone(),
                 rerun::Transform3D::update_fields()
@@ -433,7 +526,7 @@ impl Batch {
                     .columns_of_unit_batches()?,
             )?;
             let np = self.posture.len() / 3;
-            rec.send_columns(
+            out.send_columns(
                 "world/posture",
                 idx.clone(),
                 [column(
@@ -443,7 +536,7 @@ impl Batch {
                 )?],
             )?;
             let segs = self.contour.len() / 6;
-            rec.send_columns(
+            out.send_columns(
                 "world/contour",
                 idx,
                 [column(
@@ -457,7 +550,7 @@ impl Batch {
         if due(&self.target_rows, SMALL_ROWS) {
             let nt = self.target_rows.n;
             let per = self.target.len() / 3 / nt;
-            rec.send_columns(
+            out.send_columns(
                 "world/target",
                 self.target_rows.indexes(),
                 [column(
@@ -469,11 +562,14 @@ impl Batch {
             self.target_rows.clear();
         }
         if due(&self.acts.rows, SMALL_ROWS) {
-            self.acts.send(rec)?;
+            self.acts.send(out)?;
+        }
+        if due(&self.acoustics.rows, SMALL_ROWS) || due(&self.acoustics.hz_rows, SMALL_ROWS) {
+            self.acoustics.send(out)?;
         }
         for sr in &mut self.series {
             if due(&sr.rows, SMALL_ROWS) {
-                sr.send(rec)?;
+                sr.send(out)?;
             }
         }
         Ok(big)

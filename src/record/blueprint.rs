@@ -1,10 +1,10 @@
 //! The viewer layout sent with every recording, so opening the file shows the 3D scene, the
 //! area function, the activations and the distance curve without arranging anything by hand.
+use super::file::{Out, WriteResult};
 use rerun::blueprint::{
     BarChartView, Blueprint, BlueprintActivation, ContainerLike, Horizontal, Spatial3DView, Tabs,
     TimeSeriesView, Vertical,
 };
-use rerun::RecordingStream;
 
 /// The layout: left the 3D view (tongue, jaw, hyoid, wall, fibres, points); right, from top,
 /// the area function, the activations, the distance D, and tabs for formants, jaw and solver.
@@ -36,6 +36,6 @@ pub fn layout() -> Blueprint {
 }
 
 /// Send the layout into the recording (stored first in the file, activated on open).
-pub fn send(rec: &RecordingStream) -> rerun::RecordingStreamResult<()> {
-    layout().send(rec, BlueprintActivation::default())
+pub fn send(out: &mut Out) -> WriteResult<()> {
+    out.send_blueprint(&layout(), BlueprintActivation::default())
 }

@@ -1,6 +1,7 @@
 //! The static scene of a recording: what the writer thread needs to turn a frame into rerun
 //! archetypes (tongue surface triangles, rest positions, elements, fibres, rigid meshes), copied
 //! once from the `Simulator`'s public fields, and the static entities logged at the start.
+use super::file::{Out, WriteResult};
 use crate::acoustics::area3d::Extractor;
 use crate::acoustics::LipTable;
 use crate::fem::hex8::Hex8Ref;
@@ -10,7 +11,6 @@ use crate::sim::Simulator;
 use crate::speaker::anatomy::Speaker;
 use crate::speaker::mesh::TriSurface;
 use nalgebra::Vector3;
-use rerun::RecordingStream;
 use std::sync::Arc;
 
 /// m → cm, as f32 for rerun.
@@ -200,14 +200,14 @@ fn mesh(s: &TriSurface, rgb: [u8; 3]) -> rerun::Mesh3D {
 
 /// Static entities: the view frame, the vocal-tract wall, the jaw and hyoid meshes at rest (they
 /// move by per-frame transforms), the rest tongue outline and the unit names.
-pub fn log_static(rec: &RecordingStream, scene: &Scene) -> rerun::RecordingStreamResult<()> {
+pub fn log_static(out: &mut Out, scene: &Scene) -> WriteResult<()> {
     // Right-handed Y-up view (rerun has no left-handed frames): x (anterior) to the right, y up,
     // z (the speaker's left) toward the viewer, i.e. the midsagittal plane seen from the left.
-    rec.log_static("world", &rerun::ViewCoordinates::RIGHT_HAND_Y_UP())?;
-    rec.log_static("world/wall", &mesh(&scene.wall, [200, 170, 150]))?;
-    rec.log_static("world/jaw/mesh", &mesh(&scene.jaw, [235, 235, 210]))?;
+    out.log_static("world", &rerun::ViewCoordinates::RIGHT_HAND_Y_UP())?;
+    out.log_static("world/wall", &mesh(&scene.wall, [200, 170, 150]))?;
+    out.log_static("world/jaw/mesh", &mesh(&scene.jaw, [235, 235, 210]))?;
     let (v, t) = scene.hyoid_box();
-    rec.log_static(
+    out.log_static(
         "world/hyoid/mesh",
         &rerun::Mesh3D::new(v)
             .with_triangle_indices(t)
@@ -216,31 +216,31 @@ pub fn log_static(rec: &RecordingStream, scene: &Scene) -> rerun::RecordingStrea
     // What does not change per frame (batch.rs sends the rest): the tongue's triangles, the
     // labels, colours and radii of points and contour. Static components shadow nothing here,
     // since the per-frame logs never carry them.
-    rec.log_static(
+    out.log_static(
         "world/tongue",
         &rerun::Mesh3D::update_fields().with_triangle_indices(scene.triangles.iter().copied()),
     )?;
-    rec.log_static(
+    out.log_static(
         "world/posture",
         &rerun::Points3D::update_fields()
             .with_labels(super::state::posture_labels())
             .with_colors([rerun::Color::from_rgb(255, 255, 255)])
             .with_radii([0.08]),
     )?;
-    rec.log_static(
+    out.log_static(
         "world/target",
         &rerun::Points3D::update_fields()
             .with_colors([rerun::Color::from_rgb(40, 220, 60)])
             .with_radii([0.08]),
     )?;
-    rec.log_static(
+    out.log_static(
         "world/contour",
         &rerun::LineStrips3D::update_fields()
             .with_colors([rerun::Color::from_rgb(255, 90, 90)])
             .with_radii([0.03]),
     )?;
     // Each fibre strip's unit, as a label shown on hover (batch.rs sends the strips in this order).
-    rec.log_static(
+    out.log_static(
         "world/fibres",
         &rerun::LineStrips3D::update_fields()
             .with_labels(
@@ -252,8 +252,13 @@ pub fn log_static(rec: &RecordingStream, scene: &Scene) -> rerun::RecordingStrea
             )
             .with_show_labels(false),
     )?;
-    // Names of the formants' series (state.rs logs F1…F4 as one entity).
-    rec.log_static(
+    // The area function's bar colour (batch.rs sends the bars per frame).
+    out.log_static(
+        "acoustics/area_function",
+        &rerun::BarChart::update_fields().with_color(rerun::Color::from_rgb(90, 160, 255)),
+    )?;
+    // Names of the formants' series (batch.rs sends F1…F4 as one entity).
+    out.log_static(
         "acoustics/formants",
         &rerun::SeriesLines::new().with_names(["F1", "F2", "F3", "F4"]),
     )?;
@@ -264,14 +269,14 @@ pub fn log_static(rec: &RecordingStream, scene: &Scene) -> rerun::RecordingStrea
         .iter()
         .map(|p| [p[0] as f32, p[1] as f32, 0.0])
         .collect();
-    rec.log_static(
+    out.log_static(
         "world/rest_contour",
         &rerun::LineStrips3D::new([outline])
             .with_colors([rerun::Color::from_rgb(120, 120, 120)])
             .with_radii([0.02]),
     )?;
     // Names of the 18 activation series (batch.rs logs them as one entity, in thesis order).
-    rec.log_static(
+    out.log_static(
         "activation",
         &rerun::SeriesLines::new().with_names(UNIT_NAMES[..N_UNITS].iter().copied()),
     )?;

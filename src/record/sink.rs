@@ -3,10 +3,10 @@
 //! SIGINT/SIGTERM every open recording is drained and finalised before the process exits
 //! (status 130), so a Ctrl-C leaves a complete, valid file.
 use super::batch::Batch;
-use super::file::{RawFileSink, WriteError};
+use super::file::{Out, WriteError, WriteResult};
 use super::geometry::{log_static, ModelCopy, Scene};
-use super::state::log_acoustics;
-use super::{blueprint, Acoustics, Field, Frame, RecordOptions, APP_ID};
+use super::state::acoustics;
+use super::{blueprint, Acoustics, Field, Frame, RecordOptions};
 use crate::error::{GlossaError, Result};
 use crate::sim::Simulator;
 use std::path::{Path, PathBuf};
@@ -150,9 +150,8 @@ impl Recorder {
         let handle = std::thread::Builder::new()
             .name("glossa-record".into())
             .spawn(move || {
-                let write_error = WriteError::default();
-                let rec = match open_stream(&file, write_error.clone()) {
-                    Ok(rec) => rec,
+                let mut out = match Out::create(&file) {
+                    Ok(out) => out,
                     Err(e) => {
                         d2.set();
                         return Err(format!("cannot record: {e}"));
@@ -165,16 +164,15 @@ impl Recorder {
                 if opts.field == Field::Activation {
                     scene.find_nearest_units();
                 }
-                let r = log_start(&rec, &scene, &opts)
-                    .and_then(|_| write_loop(&rec, &scene, &opts, &rx, &q2, start));
-                // Flush the batcher and close the file (the footer is written on drop).
-                let _ = rec.flush_blocking();
-                drop(rec);
+                let r = log_start(&mut out, &scene, &opts)
+                    .and_then(|_| write_loop(&mut out, &scene, &opts, &rx, &q2, start));
+                // The end-of-stream marker and the footer, also after an error: the file is
+                // readable up to it.
+                let end = out.finish();
                 d2.set();
-                let e = write_error.lock().map(|e| e.clone()).unwrap_or_default();
-                match (r, e) {
-                    (Ok(_), Some(e)) => Err(format!("writing the file: {e}")),
-                    (r, _) => r,
+                match (r, end) {
+                    (Ok(n), Ok(())) => Ok(n),
+                    (Err(e), _) | (Ok(_), Err(e)) => Err(format!("writing the file: {e}")),
                 }
             })
             .map_err(|e| GlossaError::io("recording thread", e))?;
@@ -258,36 +256,11 @@ impl Drop for Recorder {
     }
 }
 
-/// The file (created, truncated) and the rerun stream writing into it.
-fn open_stream(
-    path: &Path,
-    write_error: WriteError,
-) -> std::result::Result<rerun::RecordingStream, String> {
-    let file = RawFileSink::create(path, write_error).map_err(|e| e.to_string())?;
-    // The sink given at construction: `set_sink` on a buffered stream would wait for a
-    // hand-shake with rerun's forwarding thread.
-    let sinks: Vec<Box<dyn rerun::sink::LogSink>> = vec![Box::new(file)];
-    let rec = rerun::RecordingStreamBuilder::new(APP_ID)
-        .set_sinks(sinks)
-        .map_err(|e| e.to_string())?;
-    // Only the two timelines of the issue (simulated time, controller iteration); the
-    // wall-clock `log_time` column would be a third one and cost encoding in every chunk.
-    rec.set_log_time_enabled(false);
-    Ok(rec)
-}
-
-/// The blueprint, the static entities and the `recording` note, before any frame; then rerun's
-/// batcher is told to pass the static entities on (it holds row-wise logs until its 200 ms tick
-/// or a flush: a short run would otherwise encode them after its last step).
-fn log_start(
-    rec: &rerun::RecordingStream,
-    scene: &Scene,
-    opts: &RecordOptions,
-) -> std::result::Result<(), String> {
-    let err = |e: rerun::RecordingStreamError| e.to_string();
-    blueprint::send(rec).map_err(err)?;
-    log_static(rec, scene).map_err(err)?;
-    rec.log_static(
+/// The blueprint, the static entities and the `recording` note, before any frame.
+fn log_start(out: &mut Out, scene: &Scene, opts: &RecordOptions) -> WriteResult<()> {
+    blueprint::send(out)?;
+    log_static(out, scene)?;
+    out.log_static(
         "recording",
         &rerun::TextDocument::new(format!(
             "surface colour: {}; frames: every {} offered; area function and formants: {}",
@@ -296,24 +269,21 @@ fn log_start(
             opts.acoustics.describe()
         )),
     )
-    .map_err(err)?;
-    rec.flush_async().map_err(|e| e.to_string())
 }
 
 /// Convert and log frames until `Finish`; the acoustics on the cadence of `opts.acoustics`
 /// (the last frame always gets them, logged at its own time stamps after the loop).
 fn write_loop(
-    rec: &rerun::RecordingStream,
+    out: &mut Out,
     scene: &Scene,
     opts: &RecordOptions,
     rx: &Receiver<Msg>,
     queued: &AtomicUsize,
     start: Instant,
-) -> std::result::Result<usize, String> {
+) -> WriteResult<usize> {
     let mut n = 0;
     // The latest frame logged without acoustics (the last one gets them at the end).
     let mut bare: Option<Box<Frame>> = None;
-    let err = |e: rerun::RecordingStreamError| e.to_string();
     let mut batch = Batch::new(scene);
     // Polled, not a blocking `recv`: a sleeping receiver makes every `record` on the solver's
     // thread pay a futex wake-up (≈ 0.03 ms per frame measured on this VM, 7 % of a fast step).
@@ -333,7 +303,7 @@ fn write_loop(
         match m {
             Msg::Frame(f) => {
                 let waiting = queued.fetch_sub(1, Ordering::Relaxed) - 1;
-                batch.push(rec, scene, &f, opts.field).map_err(err)?;
+                batch.push(out, scene, &f, opts.field)?;
                 let due = match opts.acoustics {
                     Acoustics::Off => false,
                     Acoustics::Auto => {
@@ -343,7 +313,7 @@ fn write_loop(
                 };
                 if due {
                     let t = Instant::now();
-                    log_acoustics(rec, scene, &f).map_err(err)?;
+                    batch.push_acoustics(out, &f, &acoustics(scene, &f))?;
                     cost = t.elapsed().as_secs_f64();
                     spent += cost;
                     bare = None;
@@ -351,26 +321,28 @@ fn write_loop(
                     bare = Some(f);
                 }
                 n += 1;
-                if batch.send(rec, false).map_err(err)? {
-                    rec.flush_async().map_err(|e| e.to_string())?;
-                }
+                batch.send(out, false)?;
             }
             Msg::Finish => break,
         }
     }
     // The partial batch and the ends of held runs (also after Ctrl-C: the signal thread sends
     // `Finish`), and beside them, on the core the finished solver left free, the last frame's
-    // acoustics: the run waits for the longer of the two (≈ 1.7 ms and 0.6–1.3 ms at level 1)
-    // instead of their sum.
+    // area function and formants: the run waits for the longer of the two (≈ 1.7 ms and
+    // 0.6–1.3 ms at level 1) instead of their sum.
     std::thread::scope(|s| {
-        let last = bare.map(|f| s.spawn(move || log_acoustics(rec, scene, &f)));
-        let r = batch.finish(rec);
+        let last = bare.map(|f| s.spawn(move || (acoustics(scene, &f), f)));
+        batch.finish(out)?;
         if let Some(h) = last {
-            h.join()
-                .map_err(|_| "the acoustics of the last frame panicked".to_string())?
-                .map_err(err)?;
+            let (a, f) = h.join().map_err(|_| {
+                WriteError::Io(std::io::Error::other(
+                    "the acoustics of the last frame panicked",
+                ))
+            })?;
+            batch.push_acoustics(out, &f, &a)?;
+            batch.send_acoustics(out)?;
         }
-        r.map_err(err)
+        Ok::<_, WriteError>(())
     })?;
     Ok(n)
 }

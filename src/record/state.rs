@@ -1,11 +1,13 @@
 //! The surface and fibre colours of a frame (sent columnar by [`super::batch`]), and the area
 //! function and formants, logged per frame on their cadence.
+use super::file::{Out, WriteResult};
 use super::geometry::Scene;
 use super::{Field, Frame, ITERATION_TIMELINE, TIME_TIMELINE};
 use crate::acoustics::area3d::{neutral_lips, Walls};
 use crate::acoustics::{formants, TractOptions, LIP_SECTION_CM};
 use nalgebra::{Matrix3, Vector3};
-use rerun::{Color, RecordingStream, RecordingStreamResult};
+use rerun::time::{TimeCell, TimePoint};
+use rerun::Color;
 
 /// Colour ranges of the surface fields (values above the top saturate).
 pub const DISPLACEMENT_TOP_CM: f64 = 1.0;
@@ -129,32 +131,29 @@ pub fn posture_labels() -> Vec<String> {
         .collect()
 }
 
-/// Several series in one entity (instance k = series k, named by a static `SeriesLines`);
-/// a row with a non-finite value is left out whole (no NaN in the file).
-fn scalars(rec: &RecordingStream, path: &str, v: &[f64]) -> RecordingStreamResult<()> {
-    if !v.is_empty() && v.iter().all(|x| x.is_finite()) {
-        rec.log(path, &rerun::Scalars::new(v.iter().copied()))?;
-    }
-    Ok(())
-}
-
-/// Stamp what follows with the frame's timelines (and only those).
-fn set_times(rec: &RecordingStream, f: &Frame) {
-    rec.reset_time();
-    if let Some(t) = f.time_s {
-        rec.set_duration_secs(TIME_TIMELINE, t);
+/// The frame's time stamps (its timelines, and only those), as the per-frame chunks carry them.
+fn time_point(f: &Frame) -> TimePoint {
+    let mut tp = TimePoint::default();
+    if let Some(d) = f
+        .time_s
+        .and_then(|t| std::time::Duration::try_from_secs_f64(t).ok())
+    {
+        tp.insert_cell(TIME_TIMELINE, d);
     }
     if let Some(i) = f.iteration {
-        rec.set_time_sequence(ITERATION_TIMELINE, i);
+        tp.insert_cell(ITERATION_TIMELINE, TimeCell::from_sequence(i));
     }
+    tp
 }
 
-/// Area function (bar chart over distance from the glottis, lip tube included) and F1–F4.
-/// A tract that cannot be extracted is reported as a text entry, not fatal. Stamped with the
-/// frame's timelines, so it may be logged after later frames (the last frame's, at finish).
-pub fn log_acoustics(rec: &RecordingStream, scene: &Scene, f: &Frame) -> RecordingStreamResult<()> {
-    set_times(rec, f);
-    let r = (|| -> crate::error::Result<_> {
+/// A frame's area function (cm from the glottis, cm²; lip tube included) and F1–F4 (Hz), or
+/// why its tract could not be extracted.
+pub type FrameAcoustics = std::result::Result<(Vec<[f64; 2]>, Vec<f64>), String>;
+
+/// The expensive part (≈ 13 M instructions at level 1), which touches no file: it may run on
+/// another thread while the writer sends chunks.
+pub fn acoustics(scene: &Scene, f: &Frame) -> FrameAcoustics {
+    (|| -> crate::error::Result<_> {
         let table = scene.lips.as_ref().ok_or_else(|| {
             crate::error::GlossaError::Invalid("built-in lip table unavailable".into())
         })?;
@@ -168,35 +167,22 @@ pub fn log_acoustics(rec: &RecordingStream, scene: &Scene, f: &Frame) -> Recordi
             .extract(&walls, &f.x)?
             .area_function()?
             .with_lips(&tube, LIP_SECTION_CM)?;
-        Ok((af.profile_cm(), formants(&af, &TractOptions::default())))
-    })();
-    match r {
-        Ok((profile, fm)) => {
-            let x: Vec<f64> = profile.iter().map(|p| p[0]).collect();
-            let a: Vec<f64> = profile.iter().map(|p| p[1]).collect();
-            let mut w = Vec::with_capacity(x.len());
-            let mut start = 0.0;
-            for c in &x {
-                let len = 2.0 * (c - start);
-                w.push(len as f32);
-                start += len;
-            }
-            rec.log(
-                "acoustics/area_function",
-                &rerun::BarChart::new(a.as_slice())
-                    .with_abscissa(x.as_slice())
-                    .with_widths(w)
-                    .with_color(Color::from_rgb(90, 160, 255)),
-            )?;
-            let hz: Vec<f64> = fm.iter().take(4).map(|f| f.freq_hz).collect();
-            scalars(rec, "acoustics/formants", &hz)?;
-        }
-        Err(e) => rec.log(
-            "acoustics/error",
-            &rerun::TextLog::new(e.to_string()).with_level(rerun::TextLogLevel::WARN),
-        )?,
-    }
-    Ok(())
+        let fm = formants(&af, &TractOptions::default());
+        Ok((
+            af.profile_cm(),
+            fm.iter().take(4).map(|f| f.freq_hz).collect(),
+        ))
+    })()
+    .map_err(|e| e.to_string())
+}
+
+/// A frame whose tract could not be extracted: a warning text entry at its times, not fatal.
+pub fn log_acoustics_error(out: &mut Out, f: &Frame, e: &str) -> WriteResult<()> {
+    out.log_at(
+        "acoustics/error",
+        time_point(f),
+        &rerun::TextLog::new(e).with_level(rerun::TextLogLevel::WARN),
+    )
 }
 
 #[cfg(test)]
