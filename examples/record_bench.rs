@@ -143,7 +143,7 @@ fn acoustic_frames(path: &str) -> usize {
         Ok(LogMsg::ArrowMsg(_, msg)) => rerun::log::Chunk::from_arrow_msg(&msg).ok(),
         _ => None,
     })
-    .filter(|c| c.entity_path().to_string() == "/acoustics/area_function")
+    .filter(|c| !c.is_static() && c.entity_path().to_string() == "/acoustics/area_function")
     .map(|c| c.num_rows())
     .sum()
 }
