@@ -252,16 +252,6 @@ pub fn log_static(out: &mut Out, scene: &Scene) -> WriteResult<()> {
             )
             .with_show_labels(false),
     )?;
-    // The area function's bar colour (batch.rs sends the bars per frame).
-    out.log_static(
-        "acoustics/area_function",
-        &rerun::BarChart::update_fields().with_color(rerun::Color::from_rgb(90, 160, 255)),
-    )?;
-    // Names of the formants' series (batch.rs sends F1…F4 as one entity).
-    out.log_static(
-        "acoustics/formants",
-        &rerun::SeriesLines::new().with_names(["F1", "F2", "F3", "F4"]),
-    )?;
     let outline: Vec<[f32; 3]> = scene
         .speaker
         .tongue

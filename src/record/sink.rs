@@ -122,8 +122,9 @@ impl Recorder {
     /// Check that the file can be written (creating its folder) and start the writer, which
     /// creates the file, then writes the blueprint and the static scene first. The solver's
     /// thread only copies the model: creating the file (truncating a previous recording of a
-    /// few MB took 2.4–3.2 ms on this VM, 15–20 fast steps), opening the rerun stream (0.3–0.6 ms)
-    /// and deriving the scene (0.3–0.7 ms) happen on the writer while the simulation runs.
+    /// few MB took 2.4–3.2 ms on this VM, 15–20 fast steps), writing the stream's start (the SDK's
+    /// stream took 0.3–0.6 ms to open when it was used) and deriving the scene (0.3–0.7 ms)
+    /// happen on the writer while the simulation runs.
     pub fn create(path: &Path, sim: &Simulator, opts: &RecordOptions) -> Result<Recorder> {
         let name = path.display().to_string();
         if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
@@ -256,10 +257,22 @@ impl Drop for Recorder {
     }
 }
 
-/// The blueprint, the static entities and the `recording` note, before any frame.
+/// The blueprint, the static entities and the `recording` note, before any frame; the static
+/// styles of the acoustics' entities only when the recording has acoustics.
 fn log_start(out: &mut Out, scene: &Scene, opts: &RecordOptions) -> WriteResult<()> {
     blueprint::send(out)?;
     log_static(out, scene)?;
+    if opts.acoustics != Acoustics::Off {
+        // The bars' colour (batch.rs sends the bars per frame) and the formants' series names.
+        out.log_static(
+            "acoustics/area_function",
+            &rerun::BarChart::update_fields().with_color(rerun::Color::from_rgb(90, 160, 255)),
+        )?;
+        out.log_static(
+            "acoustics/formants",
+            &rerun::SeriesLines::new().with_names(["F1", "F2", "F3", "F4"]),
+        )?;
+    }
     out.log_static(
         "recording",
         &rerun::TextDocument::new(format!(

@@ -101,6 +101,12 @@ impl Default for StepOptions {
 }
 
 impl StepOptions {
+    /// The one-iteration fast path ([`StepOptions::semi_implicit`]): lagged, one Newton
+    /// iteration, no secant check.
+    pub fn is_fast_path(&self) -> bool {
+        self.lagged && self.max_newton == 1 && !self.secant_tol.is_finite()
+    }
+
     /// The fast path (as ArtiSynth, but with one factorisation for the whole run): one Newton
     /// iteration per step. Its frozen damping βK_F₀ slows settling (level 1, GGp 0.3: 0.05 cm
     /// from static after 200 ms); [`StepOptions::semi_implicit_tracking`] fixes that.
@@ -410,11 +416,7 @@ impl DynamicSolver {
                 if depth >= opt.max_halvings {
                     // The one-iteration scheme's frozen tangent does not see a contact closing:
                     // its accepted steps overshoot into the wall until one cannot be solved.
-                    let hint = if opt.max_newton == 1
-                        && opt.lagged
-                        && opt.secant_tol.is_infinite()
-                        && sys.has_contact()
-                    {
+                    let hint = if opt.is_fast_path() && sys.has_contact() {
                         " (hint: the semi-implicit scheme is for contact-free scenes; with \
                          contact use the tracking or exact scheme)"
                     } else {
@@ -494,7 +496,7 @@ impl DynamicSolver {
         // the active one to follow exact Newton (under contact a passive start strays 0.11 cm).
         // Lagged runs iterated to convergence keep their active start (their frozen damping
         // βK_F is physics they converge on, and the study's lagged rows were measured so).
-        let fast_start = opt.lagged && !opt.secant_tol.is_finite() && opt.max_newton == 1;
+        let fast_start = opt.is_fast_path();
         let carry = fast_start && opt.carry_damping;
         let carried = std::mem::take(&mut self.carry.valid) && self.carry.v == st.v;
         if fast_start && refactor && self.at_start && st.v.iter().all(|v| *v == 0.0) {
