@@ -377,6 +377,31 @@ fn unwritable_paths_fail_at_create_and_old_files_are_replaced() {
     assert!(std::fs::metadata(&path).unwrap().len() < 1 << 22);
     let (chunks, blueprint) = read(&path);
     assert!(blueprint && times(&chunks, "/world/tongue", "sim_time").len() == 1);
+    // The old file is unlinked, not truncated (see `file.rs`): through a symbolic link its
+    // target is replaced and the link stays; a device is written as it is, never removed.
+    #[cfg(unix)]
+    {
+        let link = dir.join("link.rrd");
+        std::os::unix::fs::symlink(&path, &link).unwrap();
+        let mut rec = Recorder::create(&link, &sim, &opts).unwrap();
+        rec.record(Frame::from_sim(&sim, &act).at_time(0.0));
+        rec.record(Frame::from_sim(&sim, &act).at_time(1.0));
+        assert_eq!(rec.finish().unwrap().frames, 2);
+        assert!(std::fs::symlink_metadata(&link).unwrap().is_symlink());
+        let (chunks, _) = read(&path);
+        assert_eq!(times(&chunks, "/world/tongue", "sim_time").len(), 2);
+        let null = Path::new("/dev/null");
+        if null.exists() {
+            let mut rec = Recorder::create(null, &sim, &opts).unwrap();
+            rec.record(Frame::from_sim(&sim, &act).at_time(0.0));
+            assert_eq!(rec.finish().unwrap().frames, 1);
+            use std::os::unix::fs::FileTypeExt;
+            assert!(std::fs::metadata(null)
+                .unwrap()
+                .file_type()
+                .is_char_device());
+        }
+    }
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -473,4 +498,96 @@ fn batched_frames_read_back_each_with_its_values() {
         }
     }
     assert_eq!(rows, 150);
+}
+
+/// Polls a future that never waits (the footer reader over a local file) to its end.
+fn ready<F: std::future::Future>(f: F) -> F::Output {
+    let mut f = std::pin::pin!(f);
+    let mut cx = std::task::Context::from_waker(std::task::Waker::noop());
+    loop {
+        if let std::task::Poll::Ready(v) = f.as_mut().poll(&mut cx) {
+            return v;
+        }
+    }
+}
+
+/// The footer is built by the writer (the blueprint's manifest early), not by rerun's encoder:
+/// the file must be what rerun's own `Encoder` writes for the same messages — the same bytes up to
+/// the footer, and a footer with the same manifest per store, listing each of its chunks (the
+/// footer's order of stores is unspecified: rerun's takes it from a hash map).
+#[test]
+fn the_footer_is_the_one_rerun_s_encoder_writes() {
+    use re_log_encoding::{CrateVersion, Encoder, EncodingOptions};
+    let dir = std::env::temp_dir().join(format!("glossa-record-footer-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("ours.rrd");
+    let sim = Simulator::new(Model::default_model(1).unwrap(), &EffectOptions::default());
+    let opts = RecordOptions {
+        field: Field::Displacement,
+        acoustics: Acoustics::Every(25),
+        every: 1,
+    };
+    let act = parse_activations("GGp=0.2").unwrap();
+    let mut rec = Recorder::create(&path, &sim, &opts).unwrap();
+    for k in 0..70 {
+        rec.record(Frame::from_sim(&sim, &act).at_time(k as f64 * 5e-3));
+    }
+    assert_eq!(rec.finish().unwrap().frames, 70);
+    let msgs: Vec<LogMsg> =
+        DecoderApp::decode_eager(std::io::BufReader::new(std::fs::File::open(&path).unwrap()))
+            .unwrap()
+            .map(|m| m.unwrap())
+            .collect();
+    let theirs = dir.join("theirs.rrd");
+    let mut enc = Encoder::new_eager(
+        CrateVersion::LOCAL,
+        EncodingOptions::PROTOBUF_UNCOMPRESSED,
+        std::fs::File::create(&theirs).unwrap(),
+    )
+    .unwrap();
+    for m in &msgs {
+        enc.append(m).unwrap();
+    }
+    enc.finish().unwrap();
+    drop(enc.into_inner().unwrap());
+    let footer = |p: &Path| {
+        ready(re_log_encoding::read_rrd_footer(
+            &std::fs::File::open(p).unwrap(),
+        ))
+        .expect("a readable footer")
+        .expect("a footer")
+    };
+    let (ours_f, theirs_f) = (footer(&path), footer(&theirs));
+    // Chunks per store, as decoded.
+    let mut per_store: BTreeMap<String, usize> = BTreeMap::new();
+    for m in &msgs {
+        if let LogMsg::ArrowMsg(s, _) = m {
+            *per_store.entry(format!("{:?}", s.kind())).or_default() += 1;
+        }
+    }
+    assert_eq!(per_store.len(), 2, "a recording and a blueprint store");
+    assert_eq!(ours_f.manifests.len(), 2);
+    let mut end = 0;
+    for (id, m) in &ours_f.manifests {
+        m.sanity_check_heavy().unwrap();
+        for (o, n) in m
+            .col_chunk_byte_offset()
+            .unwrap()
+            .zip(m.col_chunk_byte_size().unwrap())
+        {
+            end = end.max((o + n) as usize);
+        }
+        assert_eq!(m.data.num_rows(), per_store[&format!("{:?}", id.kind())]);
+        let t = &theirs_f.manifests[id];
+        assert_eq!(m.sorbet_schema_sha256, t.sorbet_schema_sha256, "{id:?}");
+        assert_eq!(m.data, t.data, "{id:?}: the manifest's rows");
+    }
+    let (a, b) = (
+        std::fs::read(&path).unwrap(),
+        std::fs::read(&theirs).unwrap(),
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+    assert_eq!(a.len(), b.len());
+    assert!(end > a.len() / 2 && end < a.len());
+    assert!(a[..end] == b[..end], "the messages, byte for byte");
 }

@@ -4,14 +4,25 @@
 //! threads on the one vCPU the solver leaves free, hand-shakes at every flush, and a file layout
 //! that depended on timing. This writes the same stream — the SDK's own store info and
 //! recording properties, the chunks as `send_columns` builds them, the blueprint's store from
-//! the SDK's blueprint API, the footer with its manifest at the end — through `re_log_encoding`'s
+//! the SDK's blueprint API, the footer with its manifests at the end — through `re_log_encoding`'s
 //! `Encoder`, in the order the writer sends, uncompressed (rerun's `FileSink` always
 //! LZ4-compresses, ≈ 30 % of the recording's CPU on the fast path; the viewer and `rerun rrd
-//! verify` read both). Same instructions in all (callgrind, 200 fast frames: 58.9 M against
-//! 57.5 M); the solver thread's involuntary context switches did not measurably fall.
+//! verify` read both).
+//!
+//! The footer is built here rather than by the encoder, which builds both stores' manifests and
+//! encodes them only when the file is closed — 1.6–5.5 ms after the last step, most of it
+//! first-time costs of code that had not run yet in the process. The blueprint's manifest is
+//! built and encoded as soon as the blueprint is written (it does not change), on the run's
+//! time and the free core, which also warms that code; at the end only the recording's own
+//! manifest is left. The footer message holds one manifest per store; a protobuf repeated field
+//! is the concatenation of its elements, so the two encodings are simply joined.
 use super::APP_ID;
-use rerun::external::re_log_encoding::{CrateVersion, EncodeError, EncodingOptions};
-use rerun::external::re_log_types::{LogMsg, SetStoreInfo, StoreId, StoreKind};
+use rerun::external::re_chunk_store::external::re_chunk::Span;
+use rerun::external::re_log_encoding::{
+    CodecError, CrateVersion, Encodable, EncodeError, EncodingOptions, MessageHeader, MessageKind,
+    RrdFooter, RrdManifestBuilder, StreamFooter, StreamHeader, ToTransport,
+};
+use rerun::external::re_log_types::{ArrowMsg, LogMsg, SetStoreInfo, StoreId, StoreKind};
 use rerun::log::{Chunk, ChunkComponents, ChunkError, ChunkId, RowId, TimeColumn};
 use rerun::time::TimePoint;
 use rerun::{AsComponents, EntityPath, SerializationError, SerializedComponentColumn};
@@ -29,6 +40,8 @@ pub enum WriteError {
     #[error(transparent)]
     Encode(#[from] EncodeError),
     #[error(transparent)]
+    Codec(#[from] CodecError),
+    #[error(transparent)]
     Chunk(#[from] ChunkError),
     #[error(transparent)]
     Serialization(#[from] SerializationError),
@@ -38,43 +51,105 @@ pub enum WriteError {
 
 pub type WriteResult<T> = std::result::Result<T, WriteError>;
 
+/// The file to write, new rather than truncated: ext4 (`auto_da_alloc`, on by default) writes a
+/// file that was truncated to zero out to disk when it is closed, so that a crash cannot leave
+/// it empty — 0.3–0.5 ms after the last step for a 3 MB recording, measured. A previous regular
+/// file is unlinked instead (here, on the writer thread, while the run goes on), through a
+/// symbolic link its target; other hard links keep the old recording. Anything else (a device,
+/// a pipe) is opened as it is.
+fn new_file(path: &Path) -> std::io::Result<File> {
+    if let Ok(real) = std::fs::canonicalize(path) {
+        if std::fs::metadata(&real).is_ok_and(|m| m.is_file() && m.len() > 0) {
+            std::fs::remove_file(&real)?;
+        }
+    }
+    std::fs::OpenOptions::new()
+        .write(true)
+        .create(true)
+        // New, empty (created by `Recorder::create`'s check) or not a regular file.
+        .truncate(false)
+        .open(path)
+}
+
+/// How chunks are encoded: uncompressed protobuf (see the module's note).
+const OPTIONS: EncodingOptions = EncodingOptions::PROTOBUF_UNCOMPRESSED;
+
 /// One recording store written into one file, chunk by chunk, on the calling thread.
 pub struct Out {
+    /// The encoder with its own footer switched off (this builds it).
     enc: Encoder,
     store: StoreId,
+    /// The recording store's manifest so far: a row per chunk.
+    manifest: Option<RrdManifestBuilder>,
+    /// The footer's encoded manifests of stores already complete (the blueprint's).
+    closed: Vec<u8>,
+    /// Bytes written so far, from the start of the stream.
+    end: u64,
 }
 
 impl Out {
     /// Create (truncate) the file and write the stream header, the store's info and its
     /// properties (start time), as `RecordingStreamBuilder` would for this application.
     pub fn create(path: &Path) -> WriteResult<Out> {
-        let file = BufWriter::with_capacity(1 << 16, File::create(path)?);
-        let mut enc = Encoder::new_eager(
-            CrateVersion::LOCAL,
-            EncodingOptions::PROTOBUF_UNCOMPRESSED,
-            file,
-        )?;
+        let file = BufWriter::with_capacity(1 << 16, new_file(path)?);
+        let mut enc = Encoder::new_eager(CrateVersion::LOCAL, OPTIONS, file)?;
+        enc.do_not_emit_footer();
         let (_, info, properties, ..) = rerun::RecordingStreamBuilder::new(APP_ID).into_args();
         let store = info.store_id.clone();
-        enc.append(
+        let mut out = Out {
+            enc,
+            store,
+            manifest: None,
+            closed: Vec::new(),
+            end: StreamHeader::ENCODED_SIZE_BYTES as u64,
+        };
+        out.put(
             &SetStoreInfo {
                 row_id: *RowId::new(),
                 info,
             }
             .into(),
         )?;
-        let mut out = Out { enc, store };
         if let Some(p) = properties {
             out.log_at(EntityPath::properties(), TimePoint::default(), &p)?;
         }
         Ok(out)
     }
 
-    fn send(&mut self, chunk: Chunk) -> WriteResult<()> {
-        let msg = chunk.to_arrow_msg()?;
-        self.enc
-            .append(&LogMsg::ArrowMsg(self.store.clone(), msg))?;
+    /// Encode one message in its transport form and write it; where its payload went and its
+    /// uncompressed size (what a manifest row records).
+    fn put(&mut self, msg: &LogMsg) -> WriteResult<(Span<u64>, u64)> {
+        let transport = msg.to_transport(OPTIONS.compression)?;
+        // SAFETY: encoded with the encoder's own compression, as `Encoder::append` does.
+        let (span, size) = unsafe { self.enc.append_transport_without_footer(&transport)? };
+        self.end = span.start + span.len;
+        Ok((span, size))
+    }
+
+    /// Write a chunk of `store` and add its row to `manifest`, from the same batch (what the
+    /// encoder's own footer state does for every chunk).
+    fn put_chunk(
+        &mut self,
+        store: StoreId,
+        chunk: &Chunk,
+        manifest: &mut RrdManifestBuilder,
+    ) -> WriteResult<()> {
+        let batch = chunk.to_chunk_batch()?;
+        let msg = ArrowMsg {
+            chunk_id: chunk.id().as_tuid(),
+            batch: (&batch).into(),
+            on_release: None,
+        };
+        let (span, size) = self.put(&LogMsg::ArrowMsg(store, msg))?;
+        manifest.append(&batch, span, size)?;
         Ok(())
+    }
+
+    fn send(&mut self, chunk: Chunk) -> WriteResult<()> {
+        let mut manifest = self.manifest.take().unwrap_or_default();
+        let r = self.put_chunk(self.store.clone(), &chunk, &mut manifest);
+        self.manifest = Some(manifest);
+        r
     }
 
     /// One row of an archetype at `time` (empty: static).
@@ -129,22 +204,56 @@ impl Out {
             .send_properties(false)
             .memory()?;
         blueprint.send(&mem, activation)?;
+        let mut manifest = RrdManifestBuilder::default();
+        let mut store = None;
         for msg in storage.take() {
             let keep = match &msg {
                 LogMsg::BlueprintActivationCommand(_) => true,
                 m => m.store_id().kind() == StoreKind::Blueprint,
             };
-            if keep {
-                self.enc.append(&msg)?;
+            match msg {
+                LogMsg::ArrowMsg(s, a) if keep => {
+                    self.put_chunk(s.clone(), &Chunk::from_arrow_msg(&a)?, &mut manifest)?;
+                    store = Some(s);
+                }
+                m if keep => {
+                    self.put(&m)?;
+                }
+                _ => {}
             }
+        }
+        // The blueprint is complete: its part of the footer now.
+        if let Some(s) = store {
+            let manifests = [(s.clone(), manifest.build(s)?)].into();
+            RrdFooter { manifests }
+                .to_transport(())?
+                .to_rrd_bytes(&mut self.closed)?;
         }
         Ok(())
     }
 
-    /// The end-of-stream marker and the footer (manifest of every chunk), then the buffer.
+    /// The end-of-stream marker with the footer (a manifest of every chunk per store) and the
+    /// stream footer that locates it, as `Encoder::finish` writes them, then the buffer.
     pub fn finish(mut self) -> WriteResult<()> {
+        let mut footer = std::mem::take(&mut self.closed);
+        if let Some(m) = self.manifest.take() {
+            let manifests = [(self.store.clone(), m.build(self.store.clone())?)].into();
+            RrdFooter { manifests }
+                .to_transport(())?
+                .to_rrd_bytes(&mut footer)?;
+        }
         self.enc.finish()?;
         let mut w = self.enc.into_inner()?;
+        let mut tail = Vec::with_capacity(footer.len() + 64);
+        MessageHeader {
+            kind: MessageKind::End,
+            len: footer.len() as u64,
+        }
+        .to_rrd_bytes(&mut tail)?;
+        let at = self.end + tail.len() as u64;
+        tail.extend_from_slice(&footer);
+        StreamFooter::from_rrd_footer_bytes(at, &footer).to_rrd_bytes(&mut tail)?;
+        w.write_all(&tail)?;
         w.flush()?;
         Ok(())
     }
