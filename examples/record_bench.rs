@@ -3,21 +3,23 @@
 //! recording of every step, alternating, `REPEATS` times; medians of the wall time including
 //! the recorder's creation and finish (the file is complete when the run returns), and of the
 //! finish alone (what the run waits for after its last step). Exact Newton (≈ 9 ms/step) and the
-//! lagged semi-implicit fast path (≈ 0.4 ms/step); area function and formants on the default
+//! lagged semi-implicit fast path (≈ 0.2 ms/step); area function and formants on the default
 //! `auto` cadence, on every frame, or off.
 //!
 //!     cargo run --release --example record_bench
 //!
 //! Wall times need a free second core (the writer's); on a loaded machine count instructions
-//! per thread instead (the batcher's 200 ms tick would cut chunks per frame under valgrind's
-//! slowdown, so switch it off to keep the chunking of a native run):
+//! per thread instead (the writer's chunking does not depend on timing):
 //!
-//!     RERUN_FLUSH_TICK_SECS=1000 valgrind --tool=callgrind --separate-threads=yes \
+//!     valgrind --tool=callgrind --separate-threads=yes \
 //!         target/release/examples/record_bench once on lagged
 //!
+//! `REPEATS=21` alternates more often (the VM's speed drifts by up to 2× over seconds; each row
+//! also gives the median and quartiles of each recorded run against the run just before it),
+//! `CADENCE=off|auto|every` runs only that row.
 //! (`once off|on [lagged] [no-acoustics|every-frame]`: a single run of `STEPS` steps;
 //! `lagged` or `exact` alone: only that stepping.) Each row also gives the CPU time of the
-//! solver thread and of all other threads (writer, rerun's batcher and encoder) per run, from
+//! solver thread and of all other threads (the writer) per run, from
 //! `getrusage`: unlike wall times these hardly depend on the load, and the recording keeps up
 //! with the run on a free core when the other threads' CPU is below the solver's.
 use glossa::model::Model;
@@ -34,7 +36,13 @@ fn steps() -> usize {
         .and_then(|v| v.parse().ok())
         .unwrap_or(200)
 }
-const REPEATS: usize = 5;
+/// Alternations per row: 5, or the `REPEATS` environment variable.
+fn repeats() -> usize {
+    std::env::var("REPEATS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(5)
+}
 
 /// CPU seconds of this thread and of the whole process (`getrusage`, Linux), so the time
 /// the recording's threads used is the difference.
@@ -209,23 +217,38 @@ fn main() {
             &[("auto", Acoustics::Auto), ("off", Acoustics::Off)]
         };
         for &(label, acoustics) in cadences {
+            if std::env::var("CADENCE").is_ok_and(|c| !label.starts_with(c.as_str())) {
+                continue;
+            }
             let o = options(acoustics);
             let (mut off, mut on) = (vec![], vec![]);
             run(&mut sim, &rest, None, path); // warm-up
-            for _ in 0..REPEATS {
+            for _ in 0..repeats() {
                 off.push(run(&mut sim, &rest, None, path));
                 on.push(run(&mut sim, &rest, Some(&o), path));
             }
             let m = |v: &[Run], f: fn(&Run) -> f64| median(v.iter().map(f).collect());
             let (a, b) = (m(&off, |r| r.wall), m(&on, |r| r.wall));
+            // Each recorded run against the run just before it: the VM's speed drifts over
+            // seconds, and a pair shares its phase.
+            let mut pairs: Vec<f64> = off
+                .iter()
+                .zip(&on)
+                .map(|(x, y)| 100.0 * (y.wall / x.wall - 1.0))
+                .collect();
+            pairs.sort_by(f64::total_cmp);
+            let q = |f: f64| pairs[((pairs.len() - 1) as f64 * f).round() as usize];
             println!(
                 "{name:20} acoustics {label:11}: {} steps {a:7.1} ms without, {b:7.1} ms \
-                 with recording ({:+.1} %); create {:.2} ms, finish {:.1} ms; hand-over {:.3} \
+                 with recording ({:+.1} %; pairs: median {:+.1} %, quartiles {:+.1}…{:+.1} %); create {:.2} ms, finish {:.1} ms; hand-over {:.3} \
                  ms/frame; CPU solver \
                  thread {:.1} → {:.1} ms, other threads {:.1} → {:.1} ms; file {} kB, {} \
                  frames with acoustics (last run)",
                 steps(),
                 100.0 * (b - a) / a,
+                q(0.5),
+                q(0.25),
+                q(0.75),
                 m(&on, |r| r.create),
                 m(&on, |r| r.finish),
                 m(&on, |r| r.hand) / steps() as f64,

@@ -17,12 +17,18 @@
 //! manifest is left. The footer message holds one manifest per store; a protobuf repeated field
 //! is the concatenation of its elements, so the two encodings are simply joined.
 use super::APP_ID;
+use re_protos::common::v1alpha1 as common;
+use re_protos::log_msg::v1alpha1 as proto;
+use rerun::external::arrow::array::RecordBatch;
+use rerun::external::arrow::error::ArrowError;
+use rerun::external::arrow::ipc::writer::StreamWriter;
 use rerun::external::re_chunk_store::external::re_chunk::Span;
+use rerun::external::re_log_encoding::RawRrdManifest;
 use rerun::external::re_log_encoding::{
     CodecError, CrateVersion, Encodable, EncodeError, EncodingOptions, MessageHeader, MessageKind,
-    RrdFooter, RrdManifestBuilder, StreamFooter, StreamHeader, ToTransport,
+    RrdManifestBuilder, StreamFooter, StreamHeader, ToTransport,
 };
-use rerun::external::re_log_types::{ArrowMsg, LogMsg, SetStoreInfo, StoreId, StoreKind};
+use rerun::external::re_log_types::{LogMsg, SetStoreInfo, StoreId, StoreKind};
 use rerun::log::{Chunk, ChunkComponents, ChunkError, ChunkId, RowId, TimeColumn};
 use rerun::time::TimePoint;
 use rerun::{AsComponents, EntityPath, SerializationError, SerializedComponentColumn};
@@ -41,6 +47,8 @@ pub enum WriteError {
     Encode(#[from] EncodeError),
     #[error(transparent)]
     Codec(#[from] CodecError),
+    #[error(transparent)]
+    Arrow(#[from] ArrowError),
     #[error(transparent)]
     Chunk(#[from] ChunkError),
     #[error(transparent)]
@@ -135,12 +143,10 @@ impl Out {
         manifest: &mut RrdManifestBuilder,
     ) -> WriteResult<()> {
         let batch = chunk.to_chunk_batch()?;
-        let msg = ArrowMsg {
-            chunk_id: chunk.id().as_tuid(),
-            batch: (&batch).into(),
-            on_release: None,
-        };
-        let (span, size) = self.put(&LogMsg::ArrowMsg(store, msg))?;
+        let msg = arrow_transport(store, chunk, &(&batch).into())?;
+        // SAFETY: uncompressed, as the encoder was made (`OPTIONS`).
+        let (span, size) = unsafe { self.enc.append_transport_without_footer(&msg)? };
+        self.end = span.start + span.len;
         manifest.append(&batch, span, size)?;
         Ok(())
     }
@@ -224,10 +230,7 @@ impl Out {
         }
         // The blueprint is complete: its part of the footer now.
         if let Some(s) = store {
-            let manifests = [(s.clone(), manifest.build(s)?)].into();
-            RrdFooter { manifests }
-                .to_transport(())?
-                .to_rrd_bytes(&mut self.closed)?;
+            footer_part(&manifest.build(s)?, &mut self.closed)?;
         }
         Ok(())
     }
@@ -237,10 +240,7 @@ impl Out {
     pub fn finish(mut self) -> WriteResult<()> {
         let mut footer = std::mem::take(&mut self.closed);
         if let Some(m) = self.manifest.take() {
-            let manifests = [(self.store.clone(), m.build(self.store.clone())?)].into();
-            RrdFooter { manifests }
-                .to_transport(())?
-                .to_rrd_bytes(&mut footer)?;
+            footer_part(&m.build(self.store.clone())?, &mut footer)?;
         }
         self.enc.finish()?;
         let mut w = self.enc.into_inner()?;
@@ -257,4 +257,46 @@ impl Out {
         w.flush()?;
         Ok(())
     }
+}
+
+/// A chunk's transport message as `re_log_encoding` makes it (`arrow_msg_app_to_transport`: the
+/// batch as an uncompressed Arrow IPC stream), except that whether it is static comes from the
+/// chunk: the SDK parses the whole batch back to find out, ≈ 74 k instructions per chunk, a
+/// quarter of its encoding (callgrind).
+fn arrow_transport(
+    store: StoreId,
+    chunk: &Chunk,
+    batch: &RecordBatch,
+) -> WriteResult<proto::log_msg::Msg> {
+    let mut ipc = Vec::new();
+    let mut w = StreamWriter::try_new(&mut ipc, batch.schema_ref())?;
+    w.write(batch)?;
+    w.finish()?;
+    drop(w);
+    Ok(proto::log_msg::Msg::ArrowMsg(proto::ArrowMsg {
+        store_id: Some(store.into()),
+        chunk_id: Some(chunk.id().as_tuid().into()),
+        compression: common::Compression::None as i32,
+        uncompressed_size: ipc.len() as u64,
+        encoding: proto::Encoding::ArrowIpc as i32,
+        payload: ipc.into(),
+        is_static: Some(chunk.is_static()),
+    }))
+}
+
+/// One store's manifest as an encoded `RrdFooter` holding it alone, appended to `out` (the
+/// footer is the concatenation of these: see the module's note). As `ToTransport` makes it,
+/// without its consistency checks of a manifest just built from the chunks written (1.25 M
+/// instructions for 34 chunks, a fifth of the footer's cost).
+fn footer_part(m: &RawRrdManifest, out: &mut Vec<u8>) -> WriteResult<()> {
+    let part = proto::RrdFooter {
+        manifests: vec![proto::RrdManifest {
+            store_id: Some(m.store_id.clone().into()),
+            sorbet_schema_sha256: Some(m.sorbet_schema_sha256.to_vec().into()),
+            sorbet_schema: Some(common::Schema::try_from(&m.sorbet_schema)?),
+            data: Some(m.data.clone().into()),
+        }],
+    };
+    part.to_rrd_bytes(out)?;
+    Ok(())
 }
