@@ -1,17 +1,17 @@
-//! The writer thread: frames arrive over a channel and are converted and written off the
-//! solver's thread (rerun's forwarding thread encodes them into the file, [`super::file`]). On
+//! The writer thread: frames arrive over a channel and are converted, encoded and written off
+//! the solver's thread ([`super::file`]). On
 //! SIGINT/SIGTERM every open recording is drained and finalised before the process exits
 //! (status 130), so a Ctrl-C leaves a complete, valid file.
 use super::batch::Batch;
 use super::file::{Out, WriteError, WriteResult};
 use super::geometry::{log_static, ModelCopy, Scene};
-use super::state::acoustics;
+use super::state::{acoustics, FrameAcoustics};
 use super::{blueprint, Acoustics, Field, Frame, RecordOptions};
 use crate::error::{GlossaError, Result};
 use crate::sim::Simulator;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
-use std::sync::mpsc::{channel, Receiver, Sender, TryRecvError};
+use std::sync::mpsc::{channel, sync_channel, Receiver, Sender, SyncSender, TryRecvError};
 use std::sync::{Arc, Condvar, Mutex, OnceLock};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
@@ -21,8 +21,17 @@ const POLL: Duration = Duration::from_millis(2);
 
 enum Msg {
     Frame(Box<Frame>),
+    /// The end (Ctrl-C): the writer computes the last frame's acoustics itself.
     Finish,
+    /// The end (`Recorder::finish`): the writer hands the last frame back, for its acoustics to
+    /// come from the solver's thread as [`Msg::Acoustics`].
+    Close,
+    Acoustics(Box<(Box<Frame>, FrameAcoustics)>),
 }
+
+/// What the writer hands back at [`Msg::Close`]: the scene and the last frame when that frame
+/// still needs its area function and formants.
+type LastFrame = Option<(Arc<Scene>, Box<Frame>)>;
 
 /// Set when the writer thread has written everything and closed the file.
 #[derive(Default)]
@@ -112,6 +121,8 @@ pub struct Recorder {
     /// Frames sent and not yet taken by the writer (for [`Acoustics::Auto`]).
     queued: Arc<AtomicUsize>,
     handle: Option<JoinHandle<std::result::Result<usize, String>>>,
+    /// The last frame, handed back by the writer at the end.
+    last: Receiver<LastFrame>,
     path: PathBuf,
     sent: usize,
     offered: usize,
@@ -141,6 +152,7 @@ impl Recorder {
         let start = Instant::now();
         let model = ModelCopy::of(sim);
         let (tx, rx) = channel();
+        let (last_tx, last) = sync_channel(1);
         let done = Arc::new(Done::default());
         let d2 = done.clone();
         let queued = Arc::new(AtomicUsize::new(0));
@@ -165,8 +177,9 @@ impl Recorder {
                 if opts.field == Field::Activation {
                     scene.find_nearest_units();
                 }
+                let scene = Arc::new(scene);
                 let r = log_start(&mut out, &scene, &opts)
-                    .and_then(|_| write_loop(&mut out, &scene, &opts, &rx, &q2, start));
+                    .and_then(|_| write_loop(&mut out, &scene, &opts, &rx, &last_tx, &q2, start));
                 // The end-of-stream marker and the footer, also after an error: the file is
                 // readable up to it.
                 let end = out.finish();
@@ -188,6 +201,7 @@ impl Recorder {
             done,
             queued,
             handle: Some(handle),
+            last,
             path: path.to_path_buf(),
             sent: 0,
             offered: 0,
@@ -222,9 +236,28 @@ impl Recorder {
     }
 
     fn close(&mut self) -> Result<Summary> {
-        let _ = self.tx.send(Msg::Finish);
+        let _ = self.tx.send(Msg::Close);
         if let Some(h) = &self.handle {
             h.thread().unpark();
+        }
+        // The last frame's area function and formants on this thread, which would otherwise
+        // wait, while the writer sends its partial batches: a thread spawned for them at the
+        // end started only when the writer was done (the idle vCPU wakes late, measured).
+        // Polled, yielding, for the same reason.
+        loop {
+            match self.last.try_recv() {
+                Ok(Some((scene, f))) => {
+                    // Always answered (the writer waits for it), also if the extraction panics.
+                    let a = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                        acoustics(&scene, &f)
+                    }))
+                    .unwrap_or_else(|_| Err("the acoustics of the last frame panicked".into()));
+                    let _ = self.tx.send(Msg::Acoustics(Box::new((f, a))));
+                    break;
+                }
+                Err(TryRecvError::Empty) => std::thread::yield_now(),
+                Ok(None) | Err(TryRecvError::Disconnected) => break,
+            }
         }
         if let Ok(mut a) = active().lock() {
             a.retain(|(i, _, _)| *i != self.id);
@@ -288,9 +321,10 @@ fn log_start(out: &mut Out, scene: &Scene, opts: &RecordOptions) -> WriteResult<
 /// (the last frame always gets them, logged at its own time stamps after the loop).
 fn write_loop(
     out: &mut Out,
-    scene: &Scene,
+    scene: &Arc<Scene>,
     opts: &RecordOptions,
     rx: &Receiver<Msg>,
+    last_tx: &SyncSender<LastFrame>,
     queued: &AtomicUsize,
     start: Instant,
 ) -> WriteResult<usize> {
@@ -312,6 +346,8 @@ fn write_loop(
     // `auto`'s account: wall time of the extractions so far and of the latest one (s).
     let mut spent = 0.0;
     let mut cost = ACOUSTICS_GUESS_S;
+    // Whether the solver's thread computes the last frame's acoustics.
+    let mut handed_back = false;
     while let Some(m) = next() {
         match m {
             Msg::Frame(f) => {
@@ -337,21 +373,41 @@ fn write_loop(
                 batch.send(out, false)?;
             }
             Msg::Finish => break,
+            Msg::Close => {
+                handed_back = bare.is_some();
+                let _ = last_tx.send(bare.take().map(|f| (scene.clone(), f)));
+                break;
+            }
+            Msg::Acoustics(_) => {}
         }
     }
-    // The partial batch and the ends of held runs (also after Ctrl-C: the signal thread sends
-    // `Finish`), and beside them, on the core the finished solver left free, the last frame's
-    // area function and formants: the run waits for the longer of the two (≈ 1.7 ms and
-    // 0.6–1.3 ms at level 1) instead of their sum.
+    // The partial batches and the ends of held runs (also after Ctrl-C: the signal thread sends
+    // `Finish`), and beside them the last frame's area function and formants: on the solver's
+    // thread (`Close`), or after Ctrl-C on a thread of its own. The run waits for the longer of
+    // the two (≈ 1.3 ms and 0.6–1.4 ms at level 1) instead of their sum.
     std::thread::scope(|s| {
         let last = bare.map(|f| s.spawn(move || (acoustics(scene, &f), f)));
         batch.finish(out)?;
-        if let Some(h) = last {
+        let done = if let Some(h) = last {
             let (a, f) = h.join().map_err(|_| {
                 WriteError::Io(std::io::Error::other(
                     "the acoustics of the last frame panicked",
                 ))
             })?;
+            Some((f, a))
+        } else if handed_back {
+            // Until the solver's thread sends them (or has gone: then without).
+            loop {
+                match rx.recv() {
+                    Ok(Msg::Acoustics(fa)) => break Some((fa.0, fa.1)),
+                    Ok(_) => continue,
+                    Err(_) => break None,
+                }
+            }
+        } else {
+            None
+        };
+        if let Some((f, a)) = done {
             batch.push_acoustics(out, &f, &a)?;
             batch.send_acoustics(out)?;
         }
