@@ -18,11 +18,12 @@ use std::time::{Duration, Instant};
 
 /// How often an idle writer looks for frames.
 const POLL: Duration = Duration::from_millis(2);
-/// How long the writer keeps looking, without sleeping, after a frame: as long as frames come
-/// faster than this (a fast run), it never parks, so the end of the run does not wait for it to
-/// wake — an unpark took ≈ 1 ms to be seen on this VM (the idle vCPU wakes late), up to half of
-/// a fast run's finish, and the frames that queued meanwhile were written after the last step.
-/// While spinning it yields to anything else that is runnable.
+/// While frames come faster than this (a fast run), the writer looks for the next one without
+/// sleeping, for up to as long, so that the end of the run does not wait for it to wake: an
+/// unpark took ≈ 1 ms to be seen on this VM (the idle vCPU wakes late), up to half of a fast
+/// run's finish, and the frames that queued meanwhile were written after the last step. While
+/// spinning it yields to anything else that is runnable; slower runs (exact Newton, ≈ 7 ms per
+/// step) park at once.
 const SPIN: Duration = Duration::from_millis(1);
 
 enum Msg {
@@ -343,13 +344,17 @@ fn write_loop(
     // Spinning for `SPIN` after each message, then parked between polls, so that `finish` can
     // wake it (unpark) instead of the run waiting out the rest of a poll interval.
     let mut seen = Instant::now();
+    let mut gap = Duration::MAX;
     let mut next = || loop {
         match rx.try_recv() {
             Ok(m) => {
+                gap = seen.elapsed();
                 seen = Instant::now();
                 return Some(m);
             }
-            Err(TryRecvError::Empty) if seen.elapsed() < SPIN => std::thread::yield_now(),
+            Err(TryRecvError::Empty) if gap < SPIN && seen.elapsed() < SPIN => {
+                std::thread::yield_now()
+            }
             Err(TryRecvError::Empty) => std::thread::park_timeout(POLL),
             Err(TryRecvError::Disconnected) => return None,
         }
