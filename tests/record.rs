@@ -591,3 +591,45 @@ fn the_footer_is_the_one_rerun_s_encoder_writes() {
     assert!(end > a.len() / 2 && end < a.len());
     assert!(a[..end] == b[..end], "the messages, byte for byte");
 }
+
+/// Names of this process's threads (Linux).
+#[cfg(target_os = "linux")]
+fn thread_names() -> Vec<String> {
+    std::fs::read_dir("/proc/self/task")
+        .map(|d| {
+            d.filter_map(|e| std::fs::read_to_string(e.ok()?.path().join("comm")).ok())
+                .map(|s| s.trim().to_string())
+                .collect()
+        })
+        .unwrap_or_default()
+}
+
+/// The layout is made once per process: the SDK's blueprint API makes it through in-memory
+/// streams whose threads are never joined, which left four threads behind per recording.
+#[cfg(target_os = "linux")]
+#[test]
+fn recordings_leave_no_rerun_threads_behind() {
+    let sim = Simulator::new(Model::default_model(1).unwrap(), &EffectOptions::default());
+    let opts = RecordOptions {
+        field: Field::Displacement,
+        acoustics: Acoustics::Off,
+        every: 1,
+    };
+    let act = [0.0; N_UNITS];
+    let path =
+        std::env::temp_dir().join(format!("glossa-record-threads-{}.rrd", std::process::id()));
+    let sdk = || {
+        thread_names()
+            .iter()
+            .filter(|n| n.starts_with("RecordingStream") || n.starts_with("ChunkBatcher"))
+            .count()
+    };
+    for k in 0..4 {
+        let mut rec = Recorder::create(&path, &sim, &opts).unwrap();
+        rec.record(Frame::from_sim(&sim, &act).at_time(0.0));
+        rec.finish().unwrap();
+        // The SDK's inner stream of the first layout, once (a batcher and its sink thread).
+        assert!(sdk() <= 2, "after recording {k}: {:?}", thread_names());
+    }
+    let _ = std::fs::remove_file(&path);
+}

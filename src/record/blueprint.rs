@@ -1,10 +1,13 @@
 //! The viewer layout sent with every recording, so opening the file shows the 3D scene, the
 //! area function, the activations and the distance curve without arranging anything by hand.
-use super::file::{Out, WriteResult};
+use super::file::{Out, WriteError, WriteResult};
+use super::APP_ID;
 use rerun::blueprint::{
     BarChartView, Blueprint, BlueprintActivation, ContainerLike, Horizontal, Spatial3DView, Tabs,
     TimeSeriesView, Vertical,
 };
+use rerun::external::re_log_types::{LogMsg, StoreKind};
+use std::sync::OnceLock;
 
 /// The layout: left the 3D view (tongue, jaw, hyoid, wall, fibres, points); right, from top,
 /// the area function, the activations, the distance D, and tabs for formants, jaw and solver.
@@ -37,5 +40,35 @@ pub fn layout() -> Blueprint {
 
 /// Send the layout into the recording (stored first in the file, activated on open).
 pub fn send(out: &mut Out) -> WriteResult<()> {
-    out.send_blueprint(&layout(), BlueprintActivation::default())
+    out.send_blueprint(messages().map_err(WriteError::Blueprint)?)
+}
+
+/// The layout's messages — the blueprint store's info and chunks and the activation command —
+/// made once per process: the layout is the same for every recording (and so, within a process,
+/// are its ids). `Blueprint::send` makes them through two in-memory SDK streams whose threads are
+/// never joined (a memory sink holds its own stream), so each recording left four idle threads
+/// behind, and spent ≈ 6 M instructions on them. Disconnecting the outer stream breaks its cycle
+/// (its threads are joined when it drops); the SDK's inner one stays, once.
+fn messages() -> std::result::Result<&'static [LogMsg], String> {
+    static MSGS: OnceLock<std::result::Result<Vec<LogMsg>, String>> = OnceLock::new();
+    MSGS.get_or_init(|| {
+        let (mem, storage) = rerun::RecordingStreamBuilder::new(APP_ID)
+            .send_properties(false)
+            .memory()
+            .map_err(|e| e.to_string())?;
+        layout()
+            .send(&mem, BlueprintActivation::default())
+            .map_err(|e| e.to_string())?;
+        let msgs = storage.take();
+        mem.disconnect();
+        Ok(msgs
+            .into_iter()
+            .filter(|m| match m {
+                LogMsg::BlueprintActivationCommand(_) => true,
+                m => m.store_id().kind() == StoreKind::Blueprint,
+            })
+            .collect())
+    })
+    .as_deref()
+    .map_err(Clone::clone)
 }

@@ -28,7 +28,7 @@ use rerun::external::re_log_encoding::{
     CodecError, CrateVersion, Encodable, EncodeError, EncodingOptions, MessageHeader, MessageKind,
     RrdManifestBuilder, StreamFooter, StreamHeader, ToTransport,
 };
-use rerun::external::re_log_types::{LogMsg, SetStoreInfo, StoreId, StoreKind};
+use rerun::external::re_log_types::{LogMsg, SetStoreInfo, StoreId};
 use rerun::log::{Chunk, ChunkComponents, ChunkError, ChunkId, RowId, TimeColumn};
 use rerun::time::TimePoint;
 use rerun::{AsComponents, EntityPath, SerializationError, SerializedComponentColumn};
@@ -55,6 +55,8 @@ pub enum WriteError {
     Serialization(#[from] SerializationError),
     #[error(transparent)]
     Stream(#[from] rerun::RecordingStreamError),
+    #[error("the layout: {0}")]
+    Blueprint(String),
 }
 
 pub type WriteResult<T> = std::result::Result<T, WriteError>;
@@ -199,33 +201,20 @@ impl Out {
         self.send(chunk)
     }
 
-    /// The blueprint store's messages (its info, its chunks, the activation command), taken
-    /// from an in-memory stream the SDK's blueprint API writes into.
-    pub fn send_blueprint(
-        &mut self,
-        blueprint: &rerun::blueprint::Blueprint,
-        activation: rerun::blueprint::BlueprintActivation,
-    ) -> WriteResult<()> {
-        let (mem, storage) = rerun::RecordingStreamBuilder::new(APP_ID)
-            .send_properties(false)
-            .memory()?;
-        blueprint.send(&mem, activation)?;
+    /// The blueprint store's messages (its info, its chunks, the activation command), each
+    /// chunk written as the recording's are, and the store's part of the footer at once.
+    pub fn send_blueprint(&mut self, msgs: &[LogMsg]) -> WriteResult<()> {
         let mut manifest = RrdManifestBuilder::default();
         let mut store = None;
-        for msg in storage.take() {
-            let keep = match &msg {
-                LogMsg::BlueprintActivationCommand(_) => true,
-                m => m.store_id().kind() == StoreKind::Blueprint,
-            };
+        for msg in msgs {
             match msg {
-                LogMsg::ArrowMsg(s, a) if keep => {
-                    self.put_chunk(s.clone(), &Chunk::from_arrow_msg(&a)?, &mut manifest)?;
-                    store = Some(s);
+                LogMsg::ArrowMsg(s, a) => {
+                    self.put_chunk(s.clone(), &Chunk::from_arrow_msg(a)?, &mut manifest)?;
+                    store = Some(s.clone());
                 }
-                m if keep => {
-                    self.put(&m)?;
+                m => {
+                    self.put(m)?;
                 }
-                _ => {}
             }
         }
         // The blueprint is complete: its part of the footer now.

@@ -18,13 +18,6 @@ use std::time::{Duration, Instant};
 
 /// How often an idle writer looks for frames.
 const POLL: Duration = Duration::from_millis(2);
-/// While frames come faster than this (a fast run), the writer looks for the next one without
-/// sleeping, for up to as long, so that the end of the run does not wait for it to wake: an
-/// unpark took ≈ 1 ms to be seen on this VM (the idle vCPU wakes late), up to half of a fast
-/// run's finish, and the frames that queued meanwhile were written after the last step. While
-/// spinning it yields to anything else that is runnable; slower runs (exact Newton, ≈ 7 ms per
-/// step) park at once.
-const SPIN: Duration = Duration::from_millis(1);
 
 enum Msg {
     Frame(Box<Frame>),
@@ -341,20 +334,13 @@ fn write_loop(
     let mut batch = Batch::new(scene);
     // Polled, not a blocking `recv`: a sleeping receiver makes every `record` on the solver's
     // thread pay a futex wake-up (≈ 0.03 ms per frame measured on this VM, 7 % of a fast step).
-    // Spinning for `SPIN` after each message, then parked between polls, so that `finish` can
-    // wake it (unpark) instead of the run waiting out the rest of a poll interval.
-    let mut seen = Instant::now();
-    let mut gap = Duration::MAX;
-    let mut next = || loop {
+    // Parked between polls, so that `finish` can wake it at once (unpark) instead of the run
+    // waiting out the rest of a poll interval. (Spinning instead while frames come fast saved
+    // the ≈ 1 ms an unpark takes to be seen on this VM, but with both vCPUs busy the VM fell
+    // into phases where the solver ran 35–40 % slower: `notes/record.md`, Session 7.)
+    let next = || loop {
         match rx.try_recv() {
-            Ok(m) => {
-                gap = seen.elapsed();
-                seen = Instant::now();
-                return Some(m);
-            }
-            Err(TryRecvError::Empty) if gap < SPIN && seen.elapsed() < SPIN => {
-                std::thread::yield_now()
-            }
+            Ok(m) => return Some(m),
             Err(TryRecvError::Empty) => std::thread::park_timeout(POLL),
             Err(TryRecvError::Disconnected) => return None,
         }
