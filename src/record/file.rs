@@ -4,7 +4,8 @@
 //! threads on the one vCPU the solver leaves free, hand-shakes at every flush, and a file layout
 //! that depended on timing. This writes the same stream — the SDK's own store info and
 //! recording properties, the chunks as `send_columns` builds them, the blueprint's store from
-//! the SDK's blueprint API, the footer with its manifests at the end — through `re_log_encoding`'s
+//! the SDK's blueprint API, the footer with its manifests at the end — as `re_log_encoding`
+//! encodes them (the messages made here: `arrow_transport`, `footer_part`) and through its
 //! `Encoder`, in the order the writer sends, uncompressed (rerun's `FileSink` always
 //! LZ4-compresses, ≈ 30 % of the recording's CPU on the fast path; the viewer and `rerun rrd
 //! verify` read both).

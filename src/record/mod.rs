@@ -1,6 +1,7 @@
 //! Rerun recordings (`.rrd`, issue 8): every simulating command can stream its states for
 //! offline 3D inspection in the rerun viewer. The solver thread only copies plain data out of
-//! the `Simulator`'s public API into a [`Frame`] and sends it down a channel; a writer thread
+//! the `Simulator`'s public API into a [`Frame`] and sends it down a channel (and at the end
+//! computes the last frame's area function and formants while the writer closes); a writer thread
 //! ([`sink`]) turns frames into rerun archetypes ([`state`]) next to the static scene
 //! ([`geometry`]) and the viewer layout ([`blueprint`]). The engine never depends on this module.
 //!
