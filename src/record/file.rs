@@ -99,8 +99,8 @@ pub struct Out {
 }
 
 impl Out {
-    /// Create (truncate) the file and write the stream header, the store's info and its
-    /// properties (start time), as `RecordingStreamBuilder` would for this application.
+    /// Create the file (a new one, [`new_file`]) and write the stream header, the store's info
+    /// and its properties (start time), as `RecordingStreamBuilder` would for this application.
     pub fn create(path: &Path) -> WriteResult<Out> {
         let file = BufWriter::with_capacity(1 << 16, new_file(path)?);
         let mut enc = Encoder::new_eager(CrateVersion::LOCAL, OPTIONS, file)?;
@@ -130,9 +130,14 @@ impl Out {
     /// Encode one message in its transport form and write it; where its payload went and its
     /// uncompressed size (what a manifest row records).
     fn put(&mut self, msg: &LogMsg) -> WriteResult<(Span<u64>, u64)> {
-        let transport = msg.to_transport(OPTIONS.compression)?;
-        // SAFETY: encoded with the encoder's own compression, as `Encoder::append` does.
-        let (span, size) = unsafe { self.enc.append_transport_without_footer(&transport)? };
+        self.write(&msg.to_transport(OPTIONS.compression)?)
+    }
+
+    /// Write one transport message, uncompressed like everything here.
+    fn write(&mut self, msg: &proto::log_msg::Msg) -> WriteResult<(Span<u64>, u64)> {
+        // SAFETY: every message is encoded with the encoder's own compression (`OPTIONS`), as
+        // `Encoder::append` does.
+        let (span, size) = unsafe { self.enc.append_transport_without_footer(msg)? };
         self.end = span.start + span.len;
         Ok((span, size))
     }
@@ -146,10 +151,7 @@ impl Out {
         manifest: &mut RrdManifestBuilder,
     ) -> WriteResult<()> {
         let batch = chunk.to_chunk_batch()?;
-        let msg = arrow_transport(store, chunk, &(&batch).into())?;
-        // SAFETY: uncompressed, as the encoder was made (`OPTIONS`).
-        let (span, size) = unsafe { self.enc.append_transport_without_footer(&msg)? };
-        self.end = span.start + span.len;
+        let (span, size) = self.write(&arrow_transport(store, chunk, &(&batch).into())?)?;
         manifest.append(&batch, span, size)?;
         Ok(())
     }
