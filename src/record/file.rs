@@ -234,7 +234,7 @@ impl Out {
         if let Some(m) = self.manifest.take() {
             footer_part(&m.build(self.store.clone())?, &mut footer)?;
         }
-        self.enc.finish()?;
+        // (The encoder's own `finish` would write nothing: its footer is off.)
         let mut w = self.enc.into_inner()?;
         let mut tail = Vec::with_capacity(footer.len() + 64);
         MessageHeader {

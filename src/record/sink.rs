@@ -3,7 +3,7 @@
 //! SIGINT/SIGTERM every open recording is drained and finalised before the process exits
 //! (status 130), so a Ctrl-C leaves a complete, valid file.
 use super::batch::Batch;
-use super::file::{Out, WriteError, WriteResult};
+use super::file::{Out, WriteResult};
 use super::geometry::{log_static, ModelCopy, Scene};
 use super::state::{acoustics, FrameAcoustics};
 use super::{blueprint, Acoustics, Field, Frame, RecordOptions};
@@ -21,7 +21,8 @@ const POLL: Duration = Duration::from_millis(2);
 
 enum Msg {
     Frame(Box<Frame>),
-    /// The end (Ctrl-C): the writer computes the last frame's acoustics itself.
+    /// The end (Ctrl-C, from the signal thread): the writer computes the last frame's
+    /// acoustics itself.
     Finish,
     /// The end (`Recorder::finish`): the writer hands the last frame back, for its acoustics to
     /// come from the solver's thread as [`Msg::Acoustics`].
@@ -132,10 +133,9 @@ pub struct Recorder {
 impl Recorder {
     /// Check that the file can be written (creating its folder) and start the writer, which
     /// creates the file, then writes the blueprint and the static scene first. The solver's
-    /// thread only copies the model: creating the file (truncating a previous recording of a
-    /// few MB took 2.4–3.2 ms on this VM, 15–20 fast steps), writing the stream's start (the SDK's
-    /// stream took 0.3–0.6 ms to open when it was used) and deriving the scene (0.3–0.7 ms)
-    /// happen on the writer while the simulation runs.
+    /// thread only copies the model (0.27–0.34 ms): replacing a previous recording (truncating
+    /// one of a few MB took 2.4–3.2 ms on this VM, 15–20 fast steps), writing the stream's start
+    /// and deriving the scene (0.3–0.7 ms) happen on the writer while the simulation runs.
     pub fn create(path: &Path, sim: &Simulator, opts: &RecordOptions) -> Result<Recorder> {
         let name = path.display().to_string();
         if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
@@ -247,11 +247,7 @@ impl Recorder {
         loop {
             match self.last.try_recv() {
                 Ok(Some((scene, f))) => {
-                    // Always answered (the writer waits for it), also if the extraction panics.
-                    let a = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                        acoustics(&scene, &f)
-                    }))
-                    .unwrap_or_else(|_| Err("the acoustics of the last frame panicked".into()));
+                    let a = last_acoustics(&scene, &f);
                     let _ = self.tx.send(Msg::Acoustics(Box::new((f, a))));
                     break;
                 }
@@ -279,6 +275,13 @@ impl Recorder {
             frames,
         })
     }
+}
+
+/// The last frame's area function and formants: always an answer (a writer may be waiting for
+/// it), also if the extraction panics — then an acoustics error entry in the file.
+fn last_acoustics(scene: &Scene, f: &Frame) -> FrameAcoustics {
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| acoustics(scene, f)))
+        .unwrap_or_else(|_| Err("the acoustics of the last frame panicked".into()))
 }
 
 impl Drop for Recorder {
@@ -317,8 +320,9 @@ fn log_start(out: &mut Out, scene: &Scene, opts: &RecordOptions) -> WriteResult<
     )
 }
 
-/// Convert and log frames until `Finish`; the acoustics on the cadence of `opts.acoustics`
-/// (the last frame always gets them, logged at its own time stamps after the loop).
+/// Convert and log frames until `Close` or `Finish`; the acoustics on the cadence of
+/// `opts.acoustics` (the last frame always gets them, logged at its own time stamps after the
+/// loop).
 fn write_loop(
     out: &mut Out,
     scene: &Arc<Scene>,
@@ -383,38 +387,30 @@ fn write_loop(
             Msg::Acoustics(_) => {}
         }
     }
-    // The partial batches and the ends of held runs (also after Ctrl-C: the signal thread sends
-    // `Finish`), and beside them the last frame's area function and formants: on the solver's
-    // thread (`Close`), or after Ctrl-C on a thread of its own. The run waits for the longer of
-    // the two (≈ 1.3 ms and 0.6–1.4 ms at level 1) instead of their sum.
-    std::thread::scope(|s| {
-        let last = bare.map(|f| s.spawn(move || (acoustics(scene, &f), f)));
-        batch.finish(out)?;
-        let done = if let Some(h) = last {
-            let (a, f) = h.join().map_err(|_| {
-                WriteError::Io(std::io::Error::other(
-                    "the acoustics of the last frame panicked",
-                ))
-            })?;
-            Some((f, a))
-        } else if handed_back {
-            // Until the solver's thread sends them (or has gone: then without).
-            loop {
-                match rx.recv() {
-                    Ok(Msg::Acoustics(fa)) => break Some((fa.0, fa.1)),
-                    Ok(_) => continue,
-                    Err(_) => break None,
-                }
+    // The partial batches and the ends of held runs, then the last frame's area function and
+    // formants: after `Close` from the solver's thread, which computed them beside the partial
+    // batches (the run waits for the longer, ≈ 1.1 ms against 0.6–1.3 ms at level 1, not for
+    // their sum); after Ctrl-C here.
+    batch.finish(out)?;
+    let last = if handed_back {
+        // Until the solver's thread sends them (or has gone: then without).
+        loop {
+            match rx.recv() {
+                Ok(Msg::Acoustics(fa)) => break Some(*fa),
+                Ok(_) => continue,
+                Err(_) => break None,
             }
-        } else {
-            None
-        };
-        if let Some((f, a)) = done {
-            batch.push_acoustics(out, &f, &a)?;
-            batch.send_acoustics(out)?;
         }
-        Ok::<_, WriteError>(())
-    })?;
+    } else {
+        bare.map(|f| {
+            let a = last_acoustics(scene, &f);
+            (f, a)
+        })
+    };
+    if let Some((f, a)) = last {
+        batch.push_acoustics(out, &f, &a)?;
+        batch.send_acoustics(out)?;
+    }
     Ok(n)
 }
 
