@@ -514,11 +514,24 @@ fn ready<F: std::future::Future>(f: F) -> F::Output {
 /// The footer is built by the writer (the blueprint's manifest early), not by rerun's encoder:
 /// the file must be what rerun's own `Encoder` writes for the same messages — the same bytes up to
 /// the footer, and a footer with the same manifest per store, listing each of its chunks (the
-/// footer's order of stores is unspecified: rerun's takes it from a hash map).
+/// footer's order of stores is unspecified: rerun's takes it from a hash map), with the same
+/// schema hash. Twice: the second recording of a process writes the layout as the first
+/// encoded it.
 #[test]
 fn the_footer_is_the_one_rerun_s_encoder_writes() {
+    let reused = glossa::record::blueprints_reused();
+    for round in 0..2 {
+        written_as_rerun_s_encoder_writes(round);
+    }
+    assert!(glossa::record::blueprints_reused() > reused);
+}
+
+fn written_as_rerun_s_encoder_writes(round: usize) {
     use re_log_encoding::{CrateVersion, Encoder, EncodingOptions};
-    let dir = std::env::temp_dir().join(format!("glossa-record-footer-{}", std::process::id()));
+    let dir = std::env::temp_dir().join(format!(
+        "glossa-record-footer-{}-{round}",
+        std::process::id()
+    ));
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("ours.rrd");
     let sim = Simulator::new(Model::default_model(1).unwrap(), &EffectOptions::default());
@@ -587,8 +600,8 @@ fn the_footer_is_the_one_rerun_s_encoder_writes() {
         std::fs::read(&theirs).unwrap(),
     );
     let _ = std::fs::remove_dir_all(&dir);
-    assert_eq!(a.len(), b.len());
-    assert!(end > a.len() / 2 && end < a.len());
+    // (Not of the same length: rerun LZ4-compresses the manifests' rows, the writer does not.)
+    assert!(end > a.len() / 2 && end < a.len().min(b.len()));
     assert!(a[..end] == b[..end], "the messages, byte for byte");
 }
 

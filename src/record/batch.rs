@@ -28,6 +28,10 @@ struct Rows {
     t: Vec<f64>,
     i: Vec<i64>,
     n: usize,
+    /// Whether the entity has been sent before: its first row goes at once, so that the
+    /// recording's columns are known after the first frame and the manifest's parts made
+    /// from them are ready before the run ends (`manifest.rs`).
+    sent: bool,
 }
 
 impl Rows {
@@ -59,6 +63,7 @@ impl Rows {
     fn clear(&mut self) {
         self.t.clear();
         self.i.clear();
+        self.sent |= self.n > 0;
         self.n = 0;
     }
 }
@@ -450,7 +455,7 @@ impl Batch {
     /// ≈ 0.3–0.5 M instructions whatever its size, so small data waits for many rows.
     /// Returns whether the big entities were sent.
     pub fn send(&mut self, out: &mut Out, force: bool) -> WriteResult<bool> {
-        let due = |rows: &Rows, at: usize| rows.n > 0 && (force || rows.n >= at);
+        let due = |rows: &Rows, at: usize| rows.n > 0 && (force || rows.n >= at || !rows.sent);
         let big = due(&self.big, BIG_ROWS);
         if big {
             let n = self.big.n;

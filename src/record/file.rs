@@ -5,8 +5,9 @@
 //! that depended on timing. This writes the same stream — the SDK's own store info and
 //! recording properties, the chunks as `send_columns` builds them, the blueprint's store from
 //! the SDK's blueprint API, the footer with its manifests at the end — as `re_log_encoding`
-//! encodes them (the messages made here: `arrow_transport`, `footer_part`) and through its
-//! `Encoder`, in the order the writer sends, uncompressed (rerun's `FileSink` always
+//! encodes and frames them (the messages made here: `arrow_transport`, `footer_part`; the
+//! framing as its `Encoder` writes it, [`Out::write`]), in the order the writer sends,
+//! uncompressed (rerun's `FileSink` always
 //! LZ4-compresses, ≈ 30 % of the recording's CPU on the fast path; the viewer and `rerun rrd
 //! verify` read both).
 //!
@@ -15,8 +16,10 @@
 //! first-time costs of code that had not run yet in the process. The blueprint's manifest is
 //! built and encoded as soon as the blueprint is written (it does not change), on the run's
 //! time and the free core, which also warms that code; at the end only the recording's own
-//! manifest is left. The footer message holds one manifest per store; a protobuf repeated field
-//! is the concatenation of its elements, so the two encodings are simply joined.
+//! manifest is left, and of it only its rows ([`Manifest`] makes the rest while the writer
+//! waits). The footer message holds one manifest per store; a protobuf repeated field is the
+//! concatenation of its elements, so the two encodings are simply joined.
+use super::manifest::Manifest;
 use super::APP_ID;
 use re_protos::common::v1alpha1 as common;
 use re_protos::log_msg::v1alpha1 as proto;
@@ -24,10 +27,9 @@ use rerun::external::arrow::array::RecordBatch;
 use rerun::external::arrow::error::ArrowError;
 use rerun::external::arrow::ipc::writer::StreamWriter;
 use rerun::external::re_chunk_store::external::re_chunk::Span;
-use rerun::external::re_log_encoding::RawRrdManifest;
 use rerun::external::re_log_encoding::{
     CodecError, CrateVersion, Encodable, EncodeError, EncodingOptions, MessageHeader, MessageKind,
-    RrdManifestBuilder, StreamFooter, StreamHeader, ToTransport,
+    StreamFooter, StreamHeader, ToTransport, RRD_FOURCC,
 };
 use rerun::external::re_log_types::{LogMsg, SetStoreInfo, StoreId};
 use rerun::log::{Chunk, ChunkComponents, ChunkError, ChunkId, RowId, TimeColumn};
@@ -36,8 +38,8 @@ use rerun::{AsComponents, EntityPath, SerializationError, SerializedComponentCol
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::Path;
-
-type Encoder = rerun::external::re_log_encoding::Encoder<BufWriter<File>>;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex};
 
 /// What can go wrong while writing a recording.
 #[derive(Debug, thiserror::Error)]
@@ -82,16 +84,48 @@ fn new_file(path: &Path) -> std::io::Result<File> {
         .open(path)
 }
 
+/// The layout as written into a file: its messages framed, its part of the footer, for the
+/// layout's messages (where they are, how many) starting at that byte of the file.
+struct WrittenBlueprint {
+    key: (usize, usize, u64),
+    bytes: Vec<u8>,
+    footer: Vec<u8>,
+}
+
+/// The layout as the latest recording of this process wrote it.
+static WRITTEN_BLUEPRINT: Mutex<Option<Arc<WrittenBlueprint>>> = Mutex::new(None);
+
+static BLUEPRINTS_REUSED: AtomicUsize = AtomicUsize::new(0);
+
+/// How many recordings of this process wrote the layout as an earlier one had encoded it (for
+/// tests: the reuse is otherwise invisible).
+pub fn blueprints_reused() -> usize {
+    BLUEPRINTS_REUSED.load(Ordering::Relaxed)
+}
+
+/// Bytes reserved for a chunk's IPC schema message and framing beside its arrays (a chunk's
+/// schema, with rerun's metadata per column, is 1–8 kB).
+const IPC_SCHEMA_ROOM: usize = 16 << 10;
+
 /// How chunks are encoded: uncompressed protobuf (see the module's note).
 const OPTIONS: EncodingOptions = EncodingOptions::PROTOBUF_UNCOMPRESSED;
 
+/// A message's encoding is kept for the next one up to this size; a larger buffer is freed
+/// after use. (Rerun's `Encoder` keeps its largest, a few MB with the scene's meshes, and frees
+/// it when the file is closed: 0.5–1.6 ms after the last step, measured — the pages go back to
+/// the kernel while the run waits.)
+const SCRATCH_KEPT: usize = 1 << 20;
+
 /// One recording store written into one file, chunk by chunk, on the calling thread.
 pub struct Out {
-    /// The encoder with its own footer switched off (this builds it).
-    enc: Encoder,
+    file: BufWriter<File>,
+    /// Each message's encoding, before it is written.
+    scratch: Vec<u8>,
+    /// What is written, kept while the blueprint is ([`Out::send_blueprint`]).
+    capture: Option<Vec<u8>>,
     store: StoreId,
     /// The recording store's manifest so far: a row per chunk.
-    manifest: Option<RrdManifestBuilder>,
+    manifest: Option<Manifest>,
     /// The footer's encoded manifests of stores already complete (the blueprint's).
     closed: Vec<u8>,
     /// Bytes written so far, from the start of the stream.
@@ -102,13 +136,21 @@ impl Out {
     /// Create the file (a new one, [`new_file`]) and write the stream header, the store's info
     /// and its properties (start time), as `RecordingStreamBuilder` would for this application.
     pub fn create(path: &Path) -> WriteResult<Out> {
-        let file = BufWriter::with_capacity(1 << 16, new_file(path)?);
-        let mut enc = Encoder::new_eager(CrateVersion::LOCAL, OPTIONS, file)?;
-        enc.do_not_emit_footer();
+        let mut file = BufWriter::with_capacity(1 << 16, new_file(path)?);
+        let mut header = Vec::with_capacity(StreamHeader::ENCODED_SIZE_BYTES);
+        StreamHeader {
+            fourcc: RRD_FOURCC,
+            version: CrateVersion::LOCAL.to_bytes(),
+            options: OPTIONS,
+        }
+        .to_rrd_bytes(&mut header)?;
+        file.write_all(&header)?;
         let (_, info, properties, ..) = rerun::RecordingStreamBuilder::new(APP_ID).into_args();
         let store = info.store_id.clone();
         let mut out = Out {
-            enc,
+            file,
+            scratch: Vec::new(),
+            capture: None,
             store,
             manifest: None,
             closed: Vec::new(),
@@ -133,13 +175,26 @@ impl Out {
         self.write(&msg.to_transport(OPTIONS.compression)?)
     }
 
-    /// Write one transport message, uncompressed like everything here.
+    /// Write one transport message (uncompressed like everything here) framed as rerun's
+    /// `Encoder` frames it: its header, then its protobuf encoding. Where it went, not counting
+    /// the header, and its uncompressed size.
     fn write(&mut self, msg: &proto::log_msg::Msg) -> WriteResult<(Span<u64>, u64)> {
-        // SAFETY: every message is encoded with the encoder's own compression (`OPTIONS`), as
-        // `Encoder::append` does.
-        let (span, size) = unsafe { self.enc.append_transport_without_footer(msg)? };
-        self.end = span.start + span.len;
-        Ok((span, size))
+        self.scratch.clear();
+        msg.to_rrd_bytes(&mut self.scratch)?;
+        self.file.write_all(&self.scratch)?;
+        if let Some(c) = &mut self.capture {
+            c.extend_from_slice(&self.scratch);
+        }
+        let header = MessageHeader::ENCODED_SIZE_BYTES as u64;
+        let span = Span {
+            start: self.end + header,
+            len: self.scratch.len() as u64 - header,
+        };
+        self.end += self.scratch.len() as u64;
+        if self.scratch.capacity() > SCRATCH_KEPT {
+            self.scratch = Vec::new();
+        }
+        Ok((span, msg.byte_size_uncompressed()))
     }
 
     /// Write a chunk of `store` and add its row to `manifest`, from the same batch (what the
@@ -148,12 +203,21 @@ impl Out {
         &mut self,
         store: StoreId,
         chunk: &Chunk,
-        manifest: &mut RrdManifestBuilder,
+        manifest: &mut Manifest,
     ) -> WriteResult<()> {
         let batch = chunk.to_chunk_batch()?;
         let (span, size) = self.write(&arrow_transport(store, chunk, &(&batch).into())?)?;
-        manifest.append(&batch, span, size)?;
+        manifest.append(chunk, &batch, span, size)?;
         Ok(())
+    }
+
+    /// Work the writer can do ahead while it waits for frames: the recording's manifest's
+    /// parts that stay the same once its columns do ([`Manifest::prepare`]). A failure here
+    /// is met again, and reported, at [`Out::finish`].
+    pub fn prepare(&mut self) {
+        if let Some(m) = self.manifest.as_mut().filter(|m| m.needs_prepare()) {
+            let _ = m.prepare();
+        }
     }
 
     fn send(&mut self, chunk: Chunk) -> WriteResult<()> {
@@ -206,8 +270,23 @@ impl Out {
 
     /// The blueprint store's messages (its info, its chunks, the activation command), each
     /// chunk written as the recording's are, and the store's part of the footer at once.
-    pub fn send_blueprint(&mut self, msgs: &[LogMsg]) -> WriteResult<()> {
-        let mut manifest = RrdManifestBuilder::default();
+    ///
+    /// The layout is the same for every recording of a process ([`super::blueprint`]), and so,
+    /// where it starts at the same byte, are its encoding and its footer part: those of the
+    /// first recording are kept and written again (≈ 13 M instructions, a quarter of what the
+    /// writer spends on a 1-s fast run, measured with callgrind).
+    pub fn send_blueprint(&mut self, msgs: &'static [LogMsg]) -> WriteResult<()> {
+        let key = (msgs.as_ptr() as usize, msgs.len(), self.end);
+        let written = WRITTEN_BLUEPRINT.lock().map(|w| w.clone()).unwrap_or(None);
+        if let Some(w) = written.filter(|w| w.key == key) {
+            BLUEPRINTS_REUSED.fetch_add(1, Ordering::Relaxed);
+            self.file.write_all(&w.bytes)?;
+            self.end += w.bytes.len() as u64;
+            self.closed.extend_from_slice(&w.footer);
+            return Ok(());
+        }
+        self.capture = Some(Vec::new());
+        let mut manifest = Manifest::default();
         let mut store = None;
         for msg in msgs {
             match msg {
@@ -220,22 +299,26 @@ impl Out {
                 }
             }
         }
+        let bytes = self.capture.take().unwrap_or_default();
         // The blueprint is complete: its part of the footer now.
+        let mut footer = Vec::new();
         if let Some(s) = store {
-            footer_part(&manifest.build(s)?, &mut self.closed)?;
+            footer_part(manifest.finish(s)?, &mut footer)?;
+        }
+        self.closed.extend_from_slice(&footer);
+        if let Ok(mut w) = WRITTEN_BLUEPRINT.lock() {
+            *w = Some(Arc::new(WrittenBlueprint { key, bytes, footer }));
         }
         Ok(())
     }
 
     /// The end-of-stream marker with the footer (a manifest of every chunk per store) and the
     /// stream footer that locates it, as `Encoder::finish` writes them, then the buffer.
-    pub fn finish(mut self) -> WriteResult<()> {
+    pub fn finish(&mut self) -> WriteResult<()> {
         let mut footer = std::mem::take(&mut self.closed);
         if let Some(m) = self.manifest.take() {
-            footer_part(&m.build(self.store.clone())?, &mut footer)?;
+            footer_part(m.finish(self.store.clone())?, &mut footer)?;
         }
-        // (The encoder's own `finish` would write nothing: its footer is off.)
-        let mut w = self.enc.into_inner()?;
         let mut tail = Vec::with_capacity(footer.len() + 64);
         MessageHeader {
             kind: MessageKind::End,
@@ -245,8 +328,8 @@ impl Out {
         let at = self.end + tail.len() as u64;
         tail.extend_from_slice(&footer);
         StreamFooter::from_rrd_footer_bytes(at, &footer).to_rrd_bytes(&mut tail)?;
-        w.write_all(&tail)?;
-        w.flush()?;
+        self.file.write_all(&tail)?;
+        self.file.flush()?;
         Ok(())
     }
 }
@@ -260,7 +343,9 @@ fn arrow_transport(
     chunk: &Chunk,
     batch: &RecordBatch,
 ) -> WriteResult<proto::log_msg::Msg> {
-    let mut ipc = Vec::new();
+    // Room for the arrays and their schema at once: grown by doubling, the buffer was copied
+    // ≈ 3 times over (reallocations were a tenth of the writer's instructions, callgrind).
+    let mut ipc = Vec::with_capacity(batch.get_array_memory_size() + IPC_SCHEMA_ROOM);
     let mut w = StreamWriter::try_new(&mut ipc, batch.schema_ref())?;
     w.write(batch)?;
     w.finish()?;
@@ -277,18 +362,8 @@ fn arrow_transport(
 }
 
 /// One store's manifest as an encoded `RrdFooter` holding it alone, appended to `out` (the
-/// footer is the concatenation of these: see the module's note). As `ToTransport` makes it,
-/// without its consistency checks of a manifest just built from the chunks written (1.25 M
-/// instructions for 34 chunks, a fifth of the footer's cost).
-fn footer_part(m: &RawRrdManifest, out: &mut Vec<u8>) -> WriteResult<()> {
-    let part = proto::RrdFooter {
-        manifests: vec![proto::RrdManifest {
-            store_id: Some(m.store_id.clone().into()),
-            sorbet_schema_sha256: Some(m.sorbet_schema_sha256.to_vec().into()),
-            sorbet_schema: Some(common::Schema::try_from(&m.sorbet_schema)?),
-            data: Some(m.data.clone().into()),
-        }],
-    };
-    part.to_rrd_bytes(out)?;
+/// footer is the concatenation of these: see the module's note).
+fn footer_part(m: proto::RrdManifest, out: &mut Vec<u8>) -> WriteResult<()> {
+    proto::RrdFooter { manifests: vec![m] }.to_rrd_bytes(out)?;
     Ok(())
 }

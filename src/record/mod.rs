@@ -13,6 +13,7 @@ pub mod blueprint;
 mod columns;
 mod file;
 pub mod geometry;
+mod manifest;
 pub mod replay;
 pub mod sink;
 pub mod state;
@@ -24,6 +25,7 @@ use crate::sim::Simulator;
 use nalgebra::Vector3;
 use std::path::{Path, PathBuf};
 
+pub use file::blueprints_reused;
 pub use sink::{Recorder, Summary};
 
 /// Timeline of simulated time (seconds, a duration) and of controller iterations (sequence).

@@ -34,21 +34,43 @@ enum Msg {
 /// still needs its area function and formants.
 type LastFrame = Option<(Arc<Scene>, Box<Frame>)>;
 
-/// Set when the writer thread has written everything and closed the file.
+/// What the writer thread did: frames written, or why the file is incomplete.
+type Outcome = std::result::Result<usize, String>;
+
+/// Set when the writer thread has written everything and the file is complete, with its
+/// outcome — before the thread frees what it held (the scene, the buffers, the file handle):
+/// the run waits neither for that nor for the thread's exit to wake it.
 #[derive(Default)]
 struct Done {
-    flag: Mutex<bool>,
+    outcome: Mutex<Option<Outcome>>,
     cv: Condvar,
 }
 
 impl Done {
-    fn set(&self) {
-        *self.flag.lock().unwrap_or_else(|e| e.into_inner()) = true;
+    fn set(&self, o: Outcome) {
+        let mut g = self.outcome.lock().unwrap_or_else(|e| e.into_inner());
+        g.get_or_insert(o);
         self.cv.notify_all();
     }
-    fn wait(&self, timeout: Duration) {
-        let g = self.flag.lock().unwrap_or_else(|e| e.into_inner());
-        let _ = self.cv.wait_timeout_while(g, timeout, |d| !*d);
+    /// The outcome (None if it did not come within `timeout`).
+    fn wait(&self, timeout: Duration) -> Option<Outcome> {
+        let g = self.outcome.lock().unwrap_or_else(|e| e.into_inner());
+        let (g, _) = self
+            .cv
+            .wait_timeout_while(g, timeout, |o| o.is_none())
+            .unwrap_or_else(|e| e.into_inner());
+        g.clone()
+    }
+}
+
+/// Sets [`Done`] when the writer thread unwinds before it has.
+struct SetOnPanic(Arc<Done>);
+
+impl Drop for SetOnPanic {
+    fn drop(&mut self) {
+        if std::thread::panicking() {
+            self.0.set(Err("the recording thread panicked".into()));
+        }
     }
 }
 
@@ -121,7 +143,8 @@ pub struct Recorder {
     done: Arc<Done>,
     /// Frames sent and not yet taken by the writer (for [`Acoustics::Auto`]).
     queued: Arc<AtomicUsize>,
-    handle: Option<JoinHandle<std::result::Result<usize, String>>>,
+    /// The writer, until `close`; it then ends on its own, after the run has its answer.
+    handle: Option<JoinHandle<()>>,
     /// The last frame, handed back by the writer at the end.
     last: Receiver<LastFrame>,
     path: PathBuf,
@@ -163,11 +186,12 @@ impl Recorder {
         let handle = std::thread::Builder::new()
             .name("glossa-record".into())
             .spawn(move || {
+                let _guard = SetOnPanic(d2.clone());
                 let mut out = match Out::create(&file) {
                     Ok(out) => out,
                     Err(e) => {
-                        d2.set();
-                        return Err(format!("cannot record: {e}"));
+                        d2.set(Err(format!("cannot record: {e}")));
+                        return;
                     }
                 };
                 // The scene, the layout and what is searched once from it, on this thread
@@ -183,11 +207,11 @@ impl Recorder {
                 // The end-of-stream marker and the footer, also after an error: the file is
                 // readable up to it.
                 let end = out.finish();
-                d2.set();
-                match (r, end) {
+                d2.set(match (r, end) {
                     (Ok(n), Ok(())) => Ok(n),
                     (Err(e), _) | (Ok(_), Err(e)) => Err(format!("writing the file: {e}")),
-                }
+                });
+                // The scene and the channels are freed here, after the run has its answer.
             })
             .map_err(|e| GlossaError::io("recording thread", e))?;
         let id = NEXT_ID.fetch_add(1, Ordering::Relaxed);
@@ -243,33 +267,38 @@ impl Recorder {
         // The last frame's area function and formants on this thread, which would otherwise
         // wait, while the writer sends its partial batches: a thread spawned for them at the
         // end started only when the writer was done (the idle vCPU wakes late, measured).
-        // Polled, yielding, for the same reason.
-        loop {
-            match self.last.try_recv() {
-                Ok(Some((scene, f))) => {
-                    let a = last_acoustics(&scene, &f);
-                    let _ = self.tx.send(Msg::Acoustics(Box::new((f, a))));
-                    break;
-                }
-                Err(TryRecvError::Empty) => std::thread::yield_now(),
-                Ok(None) | Err(TryRecvError::Disconnected) => break,
-            }
+        if let Ok(Some((scene, f))) = self.last.recv() {
+            let a = last_acoustics(&scene, &f);
+            let _ = self.tx.send(Msg::Acoustics(Box::new((f, a))));
         }
         if let Ok(mut a) = active().lock() {
             a.retain(|(i, _, _)| *i != self.id);
         }
         let name = self.path.display().to_string();
-        let frames = match self.handle.take().map(|h| h.join()) {
-            Some(Ok(Ok(n))) => n,
-            Some(Ok(Err(e))) => return Err(GlossaError::Invalid(format!("{name}: {e}"))),
-            Some(Err(_)) => {
-                return Err(GlossaError::Invalid(format!(
-                    "{name}: the recording thread panicked"
-                )))
+        let Some(writer) = self.handle.take() else {
+            return Ok(Summary {
+                path: self.path.clone(),
+                frames: self.sent,
+            });
+        };
+        // The file is complete when `Done` is set, which the writer also does when it panics;
+        // a writer gone without setting it (not expected) is seen by its handle.
+        // Blocking, not polled: a waiting thread that spins (yields) in the ≈ 1 ms of the
+        // writer's end keeps both vCPUs busy, and on this VM that slowed the writer's end, and
+        // in the VM's busy phases the run, more than the 0.1–0.4 ms a blocked thread takes to
+        // wake (alternated with `record_bench`; `notes/record.md`, Session 8).
+        let mut outcome = self.done.wait(POLL);
+        while outcome.is_none() {
+            outcome = self.done.wait(POLL);
+            if outcome.is_none() && writer.is_finished() {
+                outcome = Some(Err("the recording thread ended early".into()));
             }
+        }
+        let frames = match outcome {
+            Some(Ok(n)) => n,
+            Some(Err(e)) => return Err(GlossaError::Invalid(format!("{name}: {e}"))),
             None => self.sent,
         };
-        self.done.wait(Duration::from_secs(1));
         Ok(Summary {
             path: self.path.clone(),
             frames,
@@ -342,10 +371,18 @@ fn write_loop(
     // waiting out the rest of a poll interval. (Spinning instead while frames come fast saved
     // the ≈ 1 ms an unpark takes to be seen on this VM, but with both vCPUs busy the VM fell
     // into phases where the solver ran 35–40 % slower: `notes/record.md`, Session 7.)
-    let next = || loop {
+    // Before parking, the manifest's parts that stay once its columns do (`Out::prepare`:
+    // nothing, once they have been made, until a chunk brings a new column).
+    let next = |out: &mut Out| loop {
         match rx.try_recv() {
             Ok(m) => return Some(m),
-            Err(TryRecvError::Empty) => std::thread::park_timeout(POLL),
+            Err(TryRecvError::Empty) => {
+                out.prepare();
+                if let Ok(m) = rx.try_recv() {
+                    return Some(m);
+                }
+                std::thread::park_timeout(POLL)
+            }
             Err(TryRecvError::Disconnected) => return None,
         }
     };
@@ -354,7 +391,7 @@ fn write_loop(
     let mut cost = ACOUSTICS_GUESS_S;
     // Whether the solver's thread computes the last frame's acoustics.
     let mut handed_back = false;
-    while let Some(m) = next() {
+    while let Some(m) = next(out) {
         match m {
             Msg::Frame(f) => {
                 let waiting = queued.fetch_sub(1, Ordering::Relaxed) - 1;
