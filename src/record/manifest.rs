@@ -133,16 +133,10 @@ impl SorbetColumns {
                 std::collections::hash_map::Entry::Occupied(mut e) => {
                     let (_, s, empty) = e.get_mut();
                     let (s2, empty2) = (*s | is_static, *empty & is_empty);
-                    if (s2, empty2) != (*s, *empty) && std::env::var("PROBE").is_ok() {
-                        eprintln!("PROBE meta");
-                    }
                     changed |= (s2, empty2) != (*s, *empty);
                     (*s, *empty) = (s2, empty2);
                 }
                 std::collections::hash_map::Entry::Vacant(e) => {
-                    if std::env::var("PROBE").is_ok() {
-                        eprintln!("PROBE new {}", e.key());
-                    }
                     e.insert((desc.clone(), is_static, is_empty));
                     changed = true;
                 }
@@ -249,9 +243,6 @@ impl Manifest {
         }
         r.pad();
         if r.statics.len() + r.temporal.len() + r.columns.len() != n_keys {
-            if std::env::var("PROBE").is_ok() {
-                eprintln!("PROBE layout {}", chunk.entity_path());
-            }
             self.layout_made = None;
         }
         Ok(())

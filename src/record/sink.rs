@@ -282,23 +282,22 @@ impl Recorder {
             });
         };
         // The file is complete when `Done` is set, which the writer also does when it panics;
-        // a writer gone without setting it (not expected) is seen by its handle.
-        // Blocking, not polled: a waiting thread that spins (yields) in the ≈ 1 ms of the
-        // writer's end keeps both vCPUs busy, and on this VM that slowed the writer's end, and
-        // in the VM's busy phases the run, more than the 0.1–0.4 ms a blocked thread takes to
-        // wake (alternated with `record_bench`; `notes/record.md`, Session 8).
-        let mut outcome = self.done.wait(POLL);
-        while outcome.is_none() {
-            outcome = self.done.wait(POLL);
-            if outcome.is_none() && writer.is_finished() {
-                outcome = Some(Err("the recording thread ended early".into()));
+        // a writer gone without setting it (not expected) is seen by its handle. Blocking, not
+        // polled: the solver's thread spinning (yielding) through the writer's end showed no gain
+        // in alternations (`notes/record.md`, Session 8) and keeps both vCPUs busy, which on
+        // this VM went with phases of a slower solver (Session 7).
+        let outcome = loop {
+            if let Some(o) = self.done.wait(POLL) {
+                break o;
             }
-        }
-        let frames = match outcome {
-            Some(Ok(n)) => n,
-            Some(Err(e)) => return Err(GlossaError::Invalid(format!("{name}: {e}"))),
-            None => self.sent,
+            if writer.is_finished() {
+                break self
+                    .done
+                    .wait(Duration::ZERO)
+                    .unwrap_or_else(|| Err("the recording thread ended early".into()));
+            }
         };
+        let frames = outcome.map_err(|e| GlossaError::Invalid(format!("{name}: {e}")))?;
         Ok(Summary {
             path: self.path.clone(),
             frames,
