@@ -436,6 +436,18 @@ impl Batch {
     }
 
     /// Send the buffered area functions and formants now (after the last frame's).
+    /// Sends what `f`'s area function and formants would be sent as, for [`Out::speculate`]:
+    /// the same entities and columns with stand-in values (two sections, four formants).
+    pub fn speculate_acoustics(out: &mut Out, f: &Frame) -> WriteResult<()> {
+        let stand_in: FrameAcoustics = Ok((
+            vec![[1.0, 2.0], [3.0, 1.0]],
+            vec![500.0, 1500.0, 2500.0, 3500.0],
+        ));
+        let mut rows = AcousticRows::default();
+        rows.push(out, f, &stand_in)?;
+        rows.send(out)
+    }
+
     pub fn send_acoustics(&mut self, out: &mut Out) -> WriteResult<()> {
         self.acoustics.send(out)
     }

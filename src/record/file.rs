@@ -123,6 +123,8 @@ pub struct Out {
     scratch: Vec<u8>,
     /// What is written, kept while the blueprint is ([`Out::send_blueprint`]).
     capture: Option<Vec<u8>>,
+    /// The chunks sent, instead of writing them, in [`Out::speculate`].
+    dry: Option<Vec<Chunk>>,
     store: StoreId,
     /// The recording store's manifest so far: a row per chunk.
     manifest: Option<Manifest>,
@@ -151,6 +153,7 @@ impl Out {
             file,
             scratch: Vec::new(),
             capture: None,
+            dry: None,
             store,
             manifest: None,
             closed: Vec::new(),
@@ -220,7 +223,28 @@ impl Out {
         }
     }
 
+    /// Makes the recording's manifest ready, while the writer waits, for the chunks `send`
+    /// would send — without writing them ([`Manifest::speculate`]). Only when the manifest's
+    /// parts are made and nothing was speculated on them yet.
+    pub fn speculate(&mut self, send: impl FnOnce(&mut Out) -> WriteResult<()>) -> WriteResult<()> {
+        if !self.manifest.as_ref().is_some_and(|m| m.may_speculate()) {
+            return Ok(());
+        }
+        self.dry = Some(Vec::new());
+        let sent = send(self);
+        let chunks = self.dry.take().unwrap_or_default();
+        sent?;
+        if let Some(m) = &mut self.manifest {
+            m.speculate(&chunks)?;
+        }
+        Ok(())
+    }
+
     fn send(&mut self, chunk: Chunk) -> WriteResult<()> {
+        if let Some(d) = &mut self.dry {
+            d.push(chunk);
+            return Ok(());
+        }
         let mut manifest = self.manifest.take().unwrap_or_default();
         let r = self.put_chunk(self.store.clone(), &chunk, &mut manifest);
         self.manifest = Some(manifest);

@@ -34,12 +34,39 @@ pub struct Manifest {
     sorbet_made: Option<SorbetMade>,
     /// The manifest's own schema and its encoded IPC schema message, while no chunk has added a
     /// column.
-    layout_made: Option<(SchemaRef, Vec<u8>)>,
+    layout_made: Option<Layout>,
     rows: Rows,
+    /// Changes of the schema or the layout so far.
+    generation: u64,
+    /// The parts as they would be after chunks expected at the end ([`Manifest::speculate`]).
+    speculation: Option<Box<Speculation>>,
+    /// How many times the sorbet schema's parts were made here (not taken from a speculation).
+    made: usize,
 }
 
+/// The manifest's schema and its encoded IPC schema message.
+type Layout = (SchemaRef, Vec<u8>);
+
+/// What the store's columns would be after some chunks to come, and the parts made for them:
+/// taken at the end if the chunks that came gave the same columns.
+struct Speculation {
+    generation: u64,
+    sorbet: SorbetColumns,
+    sorbet_made: SorbetMade,
+    layout: LayoutKey,
+    layout_made: Layout,
+}
+
+/// What the manifest's columns are made from: the static components, the timelines, and the
+/// components per timeline.
+type LayoutKey = (
+    Vec<ComponentDescriptor>,
+    Vec<Timeline>,
+    Vec<((TimelineName, ComponentDescriptor), Timeline)>,
+);
+
 /// The per-chunk columns, as rerun's builder keeps them.
-#[derive(Default)]
+#[derive(Default, Clone)]
 struct Rows {
     ids: Vec<ChunkId>,
     is_static: Vec<bool>,
@@ -56,12 +83,14 @@ struct Rows {
     columns: BTreeMap<(TimelineName, ComponentDescriptor), Temporal>,
 }
 
+#[derive(Clone)]
 struct Temporal {
     timeline: Timeline,
     index: Index,
 }
 
 /// One index column: a row per chunk, padded where a chunk has no such column.
+#[derive(Clone)]
 struct Index {
     starts: Vec<TimeInt>,
     ends: Vec<TimeInt>,
@@ -101,11 +130,12 @@ impl Index {
 
 /// The store's columns by sorbet column name (as `re_sorbet::SchemaBuilder` keys them), with
 /// whether any chunk has them static and whether all have them empty.
-#[derive(Default)]
+#[derive(Default, Clone, PartialEq)]
 struct SorbetColumns {
     columns: HashMap<String, (ColumnDescriptor, bool, bool)>,
 }
 
+#[derive(Clone)]
 struct SorbetMade {
     sha256: [u8; 32],
     encoded: common::Schema,
@@ -188,6 +218,7 @@ impl Manifest {
     ) -> Result<(), ArrowError> {
         if self.sorbet.add(batch) {
             self.sorbet_made = None;
+            self.generation += 1;
         }
         let r = &mut self.rows;
         let row = r.ids.len();
@@ -244,6 +275,7 @@ impl Manifest {
         r.pad();
         if r.statics.len() + r.temporal.len() + r.columns.len() != n_keys {
             self.layout_made = None;
+            self.generation += 1;
         }
         Ok(())
     }
@@ -252,7 +284,16 @@ impl Manifest {
     /// IPC message, if a chunk changed them since: cheap when nothing did. For the writer to
     /// call when it has nothing else to do.
     pub fn prepare(&mut self) -> Result<(), ArrowError> {
+        if let Some(s) = &self.speculation {
+            if self.sorbet_made.is_none() && s.sorbet == self.sorbet {
+                self.sorbet_made = Some(s.sorbet_made.clone());
+            }
+            if self.layout_made.is_none() && s.layout == self.rows.layout_key() {
+                self.layout_made = Some(s.layout_made.clone());
+            }
+        }
         if self.sorbet_made.is_none() {
+            self.made += 1;
             let schema = Schema::new(self.sorbet.fields());
             let sha256 = RawRrdManifest::compute_sorbet_schema_sha256(&schema)?;
             let encoded = common::Schema::try_from(&schema)?;
@@ -276,6 +317,44 @@ impl Manifest {
     /// Whether [`Manifest::prepare`] has anything to do.
     pub fn needs_prepare(&self) -> bool {
         self.sorbet_made.is_none() || self.layout_made.is_none()
+    }
+
+    /// Whether the parts are made and no speculation has been made on them.
+    pub fn may_speculate(&self) -> bool {
+        !self.needs_prepare()
+            && self
+                .speculation
+                .as_ref()
+                .is_none_or(|s| s.generation != self.generation)
+    }
+
+    /// Makes the parts as they would be after `chunks` (not written; their rows are not kept):
+    /// the end then makes nothing if the chunks that come last bring the same columns — the
+    /// last frame's area function and formants, whose columns a fast run first has at its end.
+    pub fn speculate(&mut self, chunks: &[Chunk]) -> Result<(), ArrowError> {
+        let mut m = Manifest {
+            sorbet: self.sorbet.clone(),
+            rows: self.rows.clone(),
+            ..Manifest::default()
+        };
+        for c in chunks {
+            let batch = c
+                .to_chunk_batch()
+                .map_err(|e| ArrowError::ExternalError(Box::new(e)))?;
+            m.append(c, &batch, Span { start: 0, len: 0 }, 0)?;
+        }
+        m.prepare()?;
+        let (Some(sorbet_made), Some(layout_made)) = (m.sorbet_made, m.layout_made) else {
+            unreachable!("prepared just above");
+        };
+        self.speculation = Some(Box::new(Speculation {
+            generation: self.generation,
+            layout: m.rows.layout_key(),
+            sorbet: m.sorbet,
+            sorbet_made,
+            layout_made,
+        }));
+        Ok(())
     }
 
     /// The store's manifest as the footer carries it (`RrdManifest`, what `ToTransport` makes
@@ -324,6 +403,17 @@ impl Manifest {
 }
 
 impl Rows {
+    fn layout_key(&self) -> LayoutKey {
+        (
+            self.statics.keys().cloned().collect(),
+            self.temporal.values().map(|t| t.timeline).collect(),
+            self.columns
+                .iter()
+                .map(|(k, c)| (k.clone(), c.timeline))
+                .collect(),
+        )
+    }
+
     /// Pads every index column to a row per chunk (`RrdManifestBuilder::pad_index_columns`);
     /// a component with temporal data also gets a static column.
     fn pad(&mut self) {
@@ -486,6 +576,67 @@ mod tests {
         };
         assert_eq!(sorted(&ours.sorbet_schema), sorted(&theirs.sorbet_schema));
         assert_eq!(ours.data, theirs.data);
+    }
+
+    /// Parts made for chunks still to come are taken when those chunks come, and give rerun's
+    /// manifest; chunks with other columns do not take them.
+    #[test]
+    fn speculated_parts_are_taken_when_the_chunks_come() {
+        let store = StoreId::random(rerun::StoreKind::Recording, "test");
+        let cs = chunks();
+        let (first, last) = cs.split_at(cs.len() - 3);
+        let mut ours = Manifest::default();
+        let mut theirs = RrdManifestBuilder::default();
+        let span = Span { start: 8, len: 9 };
+        for c in first {
+            let batch = c.to_chunk_batch().unwrap();
+            theirs.append(&batch, span, 9).unwrap();
+            ours.append(c, &batch, span, 9).unwrap();
+        }
+        ours.prepare().unwrap();
+        // Other chunks first: a speculation that does not come true.
+        assert!(ours.may_speculate());
+        ours.speculate(&cs[1..2]).unwrap();
+        ours.speculate(last).unwrap_or_else(|_| unreachable!());
+        assert!(
+            !ours.may_speculate(),
+            "one speculation per state of the columns"
+        );
+        ours.speculation = None;
+        ours.speculate(&[one_more()]).unwrap();
+        let mut wrong = ours.speculation.take();
+        ours.speculate(last).unwrap();
+        let made = ours.made;
+        for c in last {
+            let batch = c.to_chunk_batch().unwrap();
+            theirs.append(&batch, span, 9).unwrap();
+            ours.append(c, &batch, span, 9).unwrap();
+        }
+        assert!(ours.needs_prepare(), "the last chunks changed the columns");
+        let theirs = theirs.build(store.clone()).unwrap();
+        // With the wrong speculation the parts are made again.
+        let mut again = Manifest {
+            sorbet: ours.sorbet.clone(),
+            rows: ours.rows.clone(),
+            speculation: wrong.take(),
+            ..Manifest::default()
+        };
+        again.prepare().unwrap();
+        assert_eq!(again.made, 1);
+        let ours = {
+            ours.prepare().unwrap();
+            assert_eq!(ours.made, made, "taken, not made");
+            ours.finish(store).unwrap().to_application(()).unwrap()
+        };
+        assert_eq!(ours.sorbet_schema_sha256, theirs.sorbet_schema_sha256);
+        assert_eq!(ours.data, theirs.data);
+    }
+
+    fn one_more() -> Chunk {
+        Chunk::builder("elsewhere")
+            .with_archetype(RowId::new(), at(9), &Scalars::new([9.0]))
+            .build()
+            .unwrap()
     }
 
     /// A column first empty, then not, changes the schema without a new column.

@@ -11,7 +11,7 @@ use crate::error::{GlossaError, Result};
 use crate::sim::Simulator;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
-use std::sync::mpsc::{channel, sync_channel, Receiver, Sender, SyncSender, TryRecvError};
+use std::sync::mpsc::{channel, sync_channel, Receiver, Sender, TryRecvError};
 use std::sync::{Arc, Condvar, Mutex, OnceLock};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
@@ -24,15 +24,24 @@ enum Msg {
     /// The end (Ctrl-C, from the signal thread): the writer computes the last frame's
     /// acoustics itself.
     Finish,
-    /// The end (`Recorder::finish`): the writer hands the last frame back, for its acoustics to
-    /// come from the solver's thread as [`Msg::Acoustics`].
-    Close,
-    Acoustics(Box<(Box<Frame>, FrameAcoustics)>),
+    /// The end (`Recorder::finish`), with the last frame when the recorder held it back;
+    /// `follow`: its area function and formants come from the solver's thread, as
+    /// [`Msg::Acoustics`], while the writer sends its partial batches.
+    Close {
+        last: Option<Box<Frame>>,
+        follow: bool,
+    },
+    Acoustics(Box<FrameAcoustics>),
 }
 
-/// What the writer hands back at [`Msg::Close`]: the scene and the last frame when that frame
-/// still needs its area function and formants.
-type LastFrame = Option<(Arc<Scene>, Box<Frame>)>;
+/// The latest frame, held back by a recorder with acoustics until the next one comes, so that
+/// at the end the solver's thread has it and starts on its area function and formants at once
+/// (it waited for the writer to wake and hand it back: 0.2–1.3 ms, measured).
+type Held = Arc<Mutex<Option<Box<Frame>>>>;
+
+fn take_held(h: &Held) -> Option<Box<Frame>> {
+    h.lock().unwrap_or_else(|e| e.into_inner()).take()
+}
 
 /// What the writer thread did: frames written, or why the file is incomplete.
 type Outcome = std::result::Result<usize, String>;
@@ -74,8 +83,15 @@ impl Drop for SetOnPanic {
     }
 }
 
-/// Open recordings, for the signal handler.
-type Active = Mutex<Vec<(u64, Sender<Msg>, Arc<Done>)>>;
+/// An open recording, for the signal handler.
+struct Open {
+    id: u64,
+    tx: Sender<Msg>,
+    done: Arc<Done>,
+    held: Held,
+    queued: Arc<AtomicUsize>,
+}
+type Active = Mutex<Vec<Open>>;
 fn active() -> &'static Active {
     static A: OnceLock<Active> = OnceLock::new();
     A.get_or_init(|| Mutex::new(Vec::new()))
@@ -110,14 +126,21 @@ fn install_signal_handler() {
                     .name("glossa-record-signal".into())
                     .spawn(move || {
                         if signals.forever().next().is_some() {
-                            let open: Vec<_> = active()
-                                .lock()
-                                .map(|a| a.iter().map(|(_, t, d)| (t.clone(), d.clone())).collect())
-                                .unwrap_or_default();
-                            for (tx, _) in &open {
-                                let _ = tx.send(Msg::Finish);
+                            let open = active().lock().map(|a| {
+                                a.iter()
+                                    .map(|o| (o.tx.clone(), o.done.clone()))
+                                    .collect::<Vec<_>>()
+                            });
+                            if let Ok(a) = active().lock() {
+                                for o in a.iter() {
+                                    if let Some(f) = take_held(&o.held) {
+                                        o.queued.fetch_add(1, Ordering::Relaxed);
+                                        let _ = o.tx.send(Msg::Frame(f));
+                                    }
+                                    let _ = o.tx.send(Msg::Finish);
+                                }
                             }
-                            for (_, done) in &open {
+                            for (_, done) in open.iter().flatten() {
                                 done.wait(Duration::from_secs(20));
                             }
                             eprintln!("glossa: interrupted; recording finalised");
@@ -145,8 +168,10 @@ pub struct Recorder {
     queued: Arc<AtomicUsize>,
     /// The writer, until `close`; it then ends on its own, after the run has its answer.
     handle: Option<JoinHandle<()>>,
-    /// The last frame, handed back by the writer at the end.
-    last: Receiver<LastFrame>,
+    /// The scene, from the writer once it has derived it (for the last frame's acoustics).
+    scene: Receiver<Arc<Scene>>,
+    held: Held,
+    acoustics: Acoustics,
     path: PathBuf,
     sent: usize,
     offered: usize,
@@ -175,12 +200,13 @@ impl Recorder {
         let start = Instant::now();
         let model = ModelCopy::of(sim);
         let (tx, rx) = channel();
-        let (last_tx, last) = sync_channel(1);
+        let (scene_tx, scene_rx) = sync_channel(1);
         let done = Arc::new(Done::default());
         let d2 = done.clone();
         let queued = Arc::new(AtomicUsize::new(0));
         let q2 = queued.clone();
         let every = opts.every.max(1);
+        let mode = opts.acoustics;
         let opts = opts.clone();
         let file = path.to_path_buf();
         let handle = std::thread::Builder::new()
@@ -202,8 +228,11 @@ impl Recorder {
                     scene.find_nearest_units();
                 }
                 let scene = Arc::new(scene);
+                if opts.acoustics != Acoustics::Off {
+                    let _ = scene_tx.send(scene.clone());
+                }
                 let r = log_start(&mut out, &scene, &opts)
-                    .and_then(|_| write_loop(&mut out, &scene, &opts, &rx, &last_tx, &q2, start));
+                    .and_then(|_| write_loop(&mut out, &scene, &opts, &rx, &q2, start));
                 // The end-of-stream marker and the footer, also after an error: the file is
                 // readable up to it.
                 let end = out.finish();
@@ -215,8 +244,15 @@ impl Recorder {
             })
             .map_err(|e| GlossaError::io("recording thread", e))?;
         let id = NEXT_ID.fetch_add(1, Ordering::Relaxed);
+        let held = Held::default();
         if let Ok(mut a) = active().lock() {
-            a.push((id, tx.clone(), done.clone()));
+            a.push(Open {
+                id,
+                tx: tx.clone(),
+                done: done.clone(),
+                held: held.clone(),
+                queued: queued.clone(),
+            });
         }
         install_signal_handler();
         Ok(Recorder {
@@ -225,7 +261,9 @@ impl Recorder {
             done,
             queued,
             handle: Some(handle),
-            last,
+            scene: scene_rx,
+            held,
+            acoustics: mode,
             path: path.to_path_buf(),
             sent: 0,
             offered: 0,
@@ -242,15 +280,26 @@ impl Recorder {
         self.sent
     }
 
-    /// Queue one frame (cheap: a move into the channel); with `every` = n only each n-th.
+    /// Queue one frame (cheap: a move into the channel); with `every` = n only each n-th. With
+    /// acoustics the frame is held back until the next one comes ([`Held`]).
     pub fn record(&mut self, f: Frame) {
         self.offered += 1;
         if !(self.offered - 1).is_multiple_of(self.every) {
             return;
         }
-        self.queued.fetch_add(1, Ordering::Relaxed);
-        if self.tx.send(Msg::Frame(Box::new(f))).is_ok() {
-            self.sent += 1;
+        self.sent += 1;
+        let f = Box::new(f);
+        let ready = if self.acoustics == Acoustics::Off {
+            Some(f)
+        } else {
+            self.held
+                .lock()
+                .unwrap_or_else(|e| e.into_inner())
+                .replace(f)
+        };
+        if let Some(f) = ready {
+            self.queued.fetch_add(1, Ordering::Relaxed);
+            let _ = self.tx.send(Msg::Frame(f));
         }
     }
 
@@ -260,19 +309,32 @@ impl Recorder {
     }
 
     fn close(&mut self) -> Result<Summary> {
-        let _ = self.tx.send(Msg::Close);
-        if let Some(h) = &self.handle {
-            h.thread().unpark();
+        if let Ok(mut a) = active().lock() {
+            a.retain(|o| o.id != self.id);
         }
         // The last frame's area function and formants on this thread, which would otherwise
         // wait, while the writer sends its partial batches: a thread spawned for them at the
-        // end started only when the writer was done (the idle vCPU wakes late, measured).
-        if let Ok(Some((scene, f))) = self.last.recv() {
-            let a = last_acoustics(&scene, &f);
-            let _ = self.tx.send(Msg::Acoustics(Box::new((f, a))));
+        // end started only when the writer was done (the idle vCPU wakes late, measured). The
+        // writer has the frame; this thread a copy (≈ 0.02 ms, once).
+        let last = take_held(&self.held);
+        let follow = last.is_some()
+            && match self.acoustics {
+                Acoustics::Off => false,
+                Acoustics::Auto => true,
+                // Else the writer's own, as for every k-th frame.
+                Acoustics::Every(k) => !(self.sent - 1).is_multiple_of(k.max(1)),
+            };
+        let copy = last.as_ref().filter(|_| follow).cloned();
+        let _ = self.tx.send(Msg::Close { last, follow });
+        if let Some(h) = &self.handle {
+            h.thread().unpark();
         }
-        if let Ok(mut a) = active().lock() {
-            a.retain(|(i, _, _)| *i != self.id);
+        if let Some(f) = copy {
+            let a = match self.scene.recv() {
+                Ok(scene) => last_acoustics(&scene, &f),
+                Err(_) => Err("the recording ended before its scene was made".into()),
+            };
+            let _ = self.tx.send(Msg::Acoustics(Box::new(a)));
         }
         let name = self.path.display().to_string();
         let Some(writer) = self.handle.take() else {
@@ -356,7 +418,6 @@ fn write_loop(
     scene: &Arc<Scene>,
     opts: &RecordOptions,
     rx: &Receiver<Msg>,
-    last_tx: &SyncSender<LastFrame>,
     queued: &AtomicUsize,
     start: Instant,
 ) -> WriteResult<usize> {
@@ -371,12 +432,17 @@ fn write_loop(
     // the ≈ 1 ms an unpark takes to be seen on this VM, but with both vCPUs busy the VM fell
     // into phases where the solver ran 35–40 % slower: `notes/record.md`, Session 7.)
     // Before parking, the manifest's parts that stay once its columns do (`Out::prepare`:
-    // nothing, once they have been made, until a chunk brings a new column).
-    let next = |out: &mut Out| loop {
+    // nothing, once they have been made, until a chunk brings a new column), and, when the
+    // last frame will get its area function and formants at the end, those parts as they will
+    // be with them (`Out::speculate`: their columns are new at the end of a fast run).
+    let next = |out: &mut Out, bare: Option<&Frame>| loop {
         match rx.try_recv() {
             Ok(m) => return Some(m),
             Err(TryRecvError::Empty) => {
                 out.prepare();
+                if let Some(f) = bare {
+                    let _ = out.speculate(|out| Batch::speculate_acoustics(out, f));
+                }
                 if let Ok(m) = rx.try_recv() {
                     return Some(m);
                 }
@@ -388,12 +454,13 @@ fn write_loop(
     // `auto`'s account: wall time of the extractions so far and of the latest one (s).
     let mut spent = 0.0;
     let mut cost = ACOUSTICS_GUESS_S;
-    // Whether the solver's thread computes the last frame's acoustics.
-    let mut handed_back = false;
-    while let Some(m) = next(out) {
+    // The end: `Close` (with the last frame, if the solver's thread computes its acoustics),
+    // or `Finish` or a closed channel (None).
+    let mut close: Option<Option<Box<Frame>>> = None;
+    while let Some(m) = next(out, bare.as_deref()) {
         match m {
             Msg::Frame(f) => {
-                let waiting = queued.fetch_sub(1, Ordering::Relaxed) - 1;
+                let waiting = queued.fetch_sub(1, Ordering::Relaxed).saturating_sub(1);
                 batch.push(out, scene, &f, opts.field)?;
                 let due = match opts.acoustics {
                     Acoustics::Off => false,
@@ -415,9 +482,18 @@ fn write_loop(
                 batch.send(out, false)?;
             }
             Msg::Finish => break,
-            Msg::Close => {
-                handed_back = bare.is_some();
-                let _ = last_tx.send(bare.take().map(|f| (scene.clone(), f)));
+            Msg::Close { last, follow } => {
+                let mut followed = None;
+                if let Some(f) = last {
+                    batch.push(out, scene, &f, opts.field)?;
+                    n += 1;
+                    if follow {
+                        followed = Some(f);
+                    } else if opts.acoustics != Acoustics::Off {
+                        batch.push_acoustics(out, &f, &last_acoustics(scene, &f))?;
+                    }
+                }
+                close = Some(followed);
                 break;
             }
             Msg::Acoustics(_) => {}
@@ -425,23 +501,24 @@ fn write_loop(
     }
     // The partial batches and the ends of held runs, then the last frame's area function and
     // formants: after `Close` from the solver's thread, which computed them beside the partial
-    // batches (the run waits for the longer, ≈ 1.1 ms against 0.6–1.3 ms at level 1, not for
-    // their sum); after Ctrl-C here.
+    // batches (the run waits for the longer, ≈ 1.2–1.9 ms against 0.4–0.8 ms at level 1, not
+    // for their sum); after Ctrl-C here.
     batch.finish(out)?;
-    let last = if handed_back {
-        // Until the solver's thread sends them (or has gone: then without).
-        loop {
+    let last = match close {
+        Some(Some(f)) => loop {
+            // Until the solver's thread sends them (or has gone: then without).
             match rx.recv() {
-                Ok(Msg::Acoustics(fa)) => break Some(*fa),
+                Ok(Msg::Acoustics(a)) => break Some((f, *a)),
                 Ok(_) => continue,
                 Err(_) => break None,
             }
-        }
-    } else {
-        bare.map(|f| {
+        },
+        // Had them, or needs none.
+        Some(None) => None,
+        None => bare.map(|f| {
             let a = last_acoustics(scene, &f);
             (f, a)
-        })
+        }),
     };
     if let Some((f, a)) = last {
         batch.push_acoustics(out, &f, &a)?;
