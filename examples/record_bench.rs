@@ -17,6 +17,11 @@
 //! `REPEATS=21` alternates more often (the VM's speed drifts by up to 2× over seconds; each row
 //! also gives the median and quartiles of each recorded run against the run just before it),
 //! `CADENCE=off|auto|every` runs only that row.
+//! (`first [lagged] [no-acoustics|every-frame] [with-equilibrium]`: one run without and one with
+//! the process's first recording, after a warm-up — what a single command pays, the layout not
+//! yet encoded; run it in a loop of processes for a median. `with-equilibrium`: the rest
+//! equilibrium from the unloaded state first, timed too, as `glossa simulate --mode dynamic`
+//! runs it after opening its recorder.)
 //! (`once off|on [lagged] [no-acoustics|every-frame]`: a single run of `STEPS` steps;
 //! `lagged` or `exact` alone: only that stepping.) Each row also gives the CPU time of the
 //! solver thread and of all other threads (the writer) per run, from
@@ -104,12 +109,27 @@ struct Run {
 }
 
 fn run(sim: &mut Simulator, rest: &[f64], rec: Option<&RecordOptions>, path: &str) -> Run {
+    run_from(sim, rest, None, rec, path)
+}
+
+/// `run`, or with `unloaded` first the rest equilibrium from that state, as `glossa simulate
+/// --mode dynamic` does after opening its recorder (timed with the steps).
+fn run_from(
+    sim: &mut Simulator,
+    rest: &[f64],
+    unloaded: Option<&[f64]>,
+    rec: Option<&RecordOptions>,
+    path: &str,
+) -> Run {
     let act = parse_activations("GGp=0.2,MH=0.1").unwrap();
-    sim.q = rest.to_vec();
+    sim.q = unloaded.unwrap_or(rest).to_vec();
     let (c0t, c0p) = cpu_s();
     let t0 = Instant::now();
     let mut r = rec.map(|o| Recorder::create(std::path::Path::new(path), sim, o).unwrap());
     let create = t0.elapsed().as_secs_f64() * 1e3;
+    if unloaded.is_some() {
+        sim.equilibrate(&[0.0; N_UNITS], 0.0).unwrap();
+    }
     let mut st = sim.start_dynamic(&act, 0.0).unwrap();
     let mut hand = 0.0;
     for _ in 0..steps() {
@@ -166,12 +186,14 @@ fn options(acoustics: Acoustics) -> RecordOptions {
 
 fn main() {
     let mut sim = Simulator::new(Model::default_model(1).unwrap(), &EffectOptions::default());
+    let unloaded = sim.q.clone();
     sim.equilibrate(&[0.0; N_UNITS], 0.0).unwrap();
     let rest = sim.q.clone();
     let path = std::env::temp_dir().join(format!("glossa-record-bench-{}.rrd", std::process::id()));
     let path = path.to_str().unwrap();
     let args: Vec<String> = std::env::args().skip(1).collect();
-    if args.first().map(String::as_str) == Some("once") {
+    let first = args.first().map(String::as_str) == Some("first");
+    if args.first().map(String::as_str) == Some("once") || first {
         let has = |w: &str| args.iter().any(|a| a == w);
         sim.stepping.lagged = has("lagged");
         sim.stepping.max_newton = if has("lagged") { 1 } else { 8 };
@@ -182,6 +204,25 @@ fn main() {
         } else {
             Acoustics::Auto
         });
+        if first {
+            // The process's first recording, as a command's: the layout not yet encoded
+            // (later recordings of a process write it as the first encoded it).
+            let from = has("with-equilibrium").then_some(unloaded.as_slice());
+            run_from(&mut sim, &rest, from, None, path); // warm-up
+            let off = run_from(&mut sim, &rest, from, None, path);
+            let on = run_from(&mut sim, &rest, from, Some(&o), path);
+            println!(
+                "first: {:.2} ms without, {:.2} ms with recording ({:+.1} %), finish {:.2} ms; \
+                 CPU other threads {:.1} ms",
+                off.wall,
+                on.wall,
+                100.0 * (on.wall / off.wall - 1.0),
+                on.finish,
+                on.cpu_other - off.cpu_other
+            );
+            let _ = std::fs::remove_file(path);
+            return;
+        }
         let r = run(&mut sim, &rest, has("on").then_some(&o), path);
         println!(
             "once: {:.1} ms, create {:.3} ms, hand-over {:.3} ms, finish {:.1} ms; CPU solver \
