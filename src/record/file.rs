@@ -297,7 +297,7 @@ impl Out {
     ///
     /// The layout is the same for every recording of a process ([`super::blueprint`]), and so,
     /// where it starts at the same byte, are its encoding and its footer part: those of the
-    /// first recording are kept and written again (≈ 13 M instructions, a quarter of what the
+    /// first recording are kept and written again (≈ 9.8 M instructions, a fifth of what the
     /// writer spends on a 1-s fast run, measured with callgrind).
     pub fn send_blueprint(&mut self, msgs: &'static [LogMsg]) -> WriteResult<()> {
         let key = (msgs.as_ptr() as usize, msgs.len(), self.end);
@@ -312,18 +312,24 @@ impl Out {
         self.capture = Some(Vec::new());
         let mut manifest = Manifest::default();
         let mut store = None;
-        for msg in msgs {
-            match msg {
-                LogMsg::ArrowMsg(s, a) => {
-                    self.put_chunk(s.clone(), &Chunk::from_arrow_msg(a)?, &mut manifest)?;
-                    store = Some(s.clone());
-                }
-                m => {
-                    self.put(m)?;
+        let mut write_all = || -> WriteResult<()> {
+            for msg in msgs {
+                match msg {
+                    LogMsg::ArrowMsg(s, a) => {
+                        self.put_chunk(s.clone(), &Chunk::from_arrow_msg(a)?, &mut manifest)?;
+                        store = Some(s.clone());
+                    }
+                    m => {
+                        self.put(m)?;
+                    }
                 }
             }
-        }
+            Ok(())
+        };
+        let written = write_all();
+        // (Captured only while the layout is written, also when that failed.)
         let bytes = self.capture.take().unwrap_or_default();
+        written?;
         // The blueprint is complete: its part of the footer now.
         let mut footer = Vec::new();
         if let Some(s) = store {

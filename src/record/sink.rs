@@ -84,6 +84,7 @@ impl Drop for SetOnPanic {
 }
 
 /// An open recording, for the signal handler.
+#[derive(Clone)]
 struct Open {
     id: u64,
     tx: Sender<Msg>,
@@ -126,22 +127,18 @@ fn install_signal_handler() {
                     .name("glossa-record-signal".into())
                     .spawn(move || {
                         if signals.forever().next().is_some() {
-                            let open = active().lock().map(|a| {
-                                a.iter()
-                                    .map(|o| (o.tx.clone(), o.done.clone()))
-                                    .collect::<Vec<_>>()
-                            });
-                            if let Ok(a) = active().lock() {
-                                for o in a.iter() {
-                                    if let Some(f) = take_held(&o.held) {
-                                        o.queued.fetch_add(1, Ordering::Relaxed);
-                                        let _ = o.tx.send(Msg::Frame(f));
-                                    }
-                                    let _ = o.tx.send(Msg::Finish);
+                            let open: Vec<Open> =
+                                active().lock().map(|a| a.clone()).unwrap_or_default();
+                            for o in &open {
+                                // The held-back frame first: it is part of the run.
+                                if let Some(f) = take_held(&o.held) {
+                                    o.queued.fetch_add(1, Ordering::Relaxed);
+                                    let _ = o.tx.send(Msg::Frame(f));
                                 }
+                                let _ = o.tx.send(Msg::Finish);
                             }
-                            for (_, done) in open.iter().flatten() {
-                                done.wait(Duration::from_secs(20));
+                            for o in &open {
+                                o.done.wait(Duration::from_secs(20));
                             }
                             eprintln!("glossa: interrupted; recording finalised");
                             std::process::exit(130);
