@@ -103,8 +103,8 @@ pub fn blueprints_reused() -> usize {
     BLUEPRINTS_REUSED.load(Ordering::Relaxed)
 }
 
-/// Bytes reserved for a chunk's IPC schema message and framing beside its arrays (a chunk's
-/// schema, with rerun's metadata per column, is 1–8 kB).
+/// Bytes reserved beside a chunk's arrays for its IPC schema message and framing (the buffer
+/// still grows if they need more).
 const IPC_SCHEMA_ROOM: usize = 16 << 10;
 
 /// How chunks are encoded: uncompressed protobuf (see the module's note).

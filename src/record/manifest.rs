@@ -3,10 +3,11 @@
 //! what `re_log_encoding`'s `RrdManifestBuilder` builds (the test
 //! `the_footer_is_the_one_rerun_s_encoder_writes` compares the two), but with the parts that do
 //! not change from chunk to chunk kept between builds. Rerun's builder makes and hashes the
-//! sorbet schema, and encodes the manifest's own schema, when the file is closed: ≈ 3 M of the
-//! ≈ 5 M instructions the recording's manifest cost after the last step of a run. Here they are
-//! made by [`Manifest::prepare`] while the writer waits for frames, once the store's columns
-//! stop changing (after the first batches), so the end only lays out the rows. Rows come from
+//! sorbet schema, and encodes the manifest's own schema, when the file is closed: ≈ 3.9 M of the
+//! ≈ 4.3 M instructions the recording's manifest cost after the last step of a run
+//! (callgrind). Here they are made by [`Manifest::prepare`] while the writer waits for frames,
+//! once the store's columns stop changing (after the first batches), so the end only lays out
+//! the rows; [`Manifest::speculate`] makes them ahead for chunks still to come. Rows come from
 //! the chunk the writer has, not from parsing its batch back as rerun's builder does.
 use re_protos::common::v1alpha1 as common;
 use re_sorbet::{BatchType, ChunkBatch, ColumnDescriptor, ComponentColumnDescriptor};
