@@ -17,11 +17,12 @@
 //! `REPEATS=21` alternates more often (the VM's speed drifts by up to 2× over seconds; each row
 //! also gives the median and quartiles of each recorded run against the run just before it),
 //! `CADENCE=off|auto|every` runs only that row.
-//! (`first [lagged] [no-acoustics|every-frame] [with-equilibrium]`: one run without and one with
-//! the process's first recording, after a warm-up — what a single command pays, the layout not
-//! yet encoded; run it in a loop of processes for a median. `with-equilibrium`: the rest
-//! equilibrium from the unloaded state first, timed too, as `glossa simulate --mode dynamic`
-//! runs it after opening its recorder.)
+//! (`first [lagged] [no-acoustics|every-frame] [with-equilibrium] [cold-layout]`: one run without
+//! and one with the process's first recording, after a warm-up — what a single command pays, the
+//! layout not yet encoded; run it in a loop of processes for a median. `with-equilibrium`: the
+//! rest equilibrium from the unloaded state first, timed too, as `glossa simulate --mode
+//! dynamic` runs it after opening its recorder. `cold-layout`: the layout's messages not made
+//! ahead, beside the model's loading, as the commands make them — see `record::warm_up`.)
 //! (`once off|on [lagged] [no-acoustics|every-frame]`: a single run of `STEPS` steps;
 //! `lagged` or `exact` alone: only that stepping.) Each row also gives the CPU time of the
 //! solver thread and of all other threads (the writer) per run, from
@@ -185,13 +186,18 @@ fn options(acoustics: Acoustics) -> RecordOptions {
 }
 
 fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    // As the commands do when they are asked to record (unless `cold-layout`): the layout's
+    // messages made beside the model's loading.
+    if !args.iter().any(|a| a == "cold-layout") {
+        glossa::record::warm_up();
+    }
     let mut sim = Simulator::new(Model::default_model(1).unwrap(), &EffectOptions::default());
     let unloaded = sim.q.clone();
     sim.equilibrate(&[0.0; N_UNITS], 0.0).unwrap();
     let rest = sim.q.clone();
     let path = std::env::temp_dir().join(format!("glossa-record-bench-{}.rrd", std::process::id()));
     let path = path.to_str().unwrap();
-    let args: Vec<String> = std::env::args().skip(1).collect();
     let first = args.first().map(String::as_str) == Some("first");
     if args.first().map(String::as_str) == Some("once") || first {
         let has = |w: &str| args.iter().any(|a| a == w);

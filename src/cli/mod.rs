@@ -97,6 +97,19 @@ pub fn main() -> ExitCode {
         Ok(cli) => cli,
         Err(e) => return flag_error(e),
     };
+    // A recording's viewer layout is made through the rerun SDK's own threads (1–7 ms on this
+    // VM, mostly waiting for them): start it now, beside the model's loading, rather than beside
+    // the first steps of the run.
+    let rec = match &cli.command {
+        Command::Simulate(a) => Some(&a.rec),
+        Command::Demo(a) => Some(&a.rec),
+        Command::Reach(a) => Some(&a.rec),
+        Command::Evaluate(a) => Some(&a.rec),
+        _ => None,
+    };
+    if rec.is_some_and(|r| r.record.is_some()) {
+        crate::record::warm_up();
+    }
     let result = match &cli.command {
         Command::Simulate(a) => simulate::run(a),
         Command::Muscles(a) => muscles::run(a),

@@ -26,8 +26,12 @@ pub struct RunArgs {
 
 pub fn run(args: &RunArgs) -> Result<()> {
     let sc = scene::load(&args.scene)?;
-    let mut sim = runner::simulator(&sc)?;
     let name = args.rec.record.as_ref().or(sc.outputs.recording.as_ref());
+    if name.is_some() {
+        // (Also when only the scene asks for a recording: see `cli::main`.)
+        crate::record::warm_up();
+    }
+    let mut sim = runner::simulator(&sc)?;
     let mut rec = crate::record::open(name.map(String::as_str), &sim, &args.rec.options())?;
     let rep = runner::run_observed(&sc, &mut sim, &mut |sim, t, act, its| {
         if let Some(r) = rec.as_mut() {

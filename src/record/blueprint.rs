@@ -43,6 +43,21 @@ pub fn send(out: &mut Out) -> WriteResult<()> {
     out.send_blueprint(messages().map_err(WriteError::Blueprint)?)
 }
 
+/// Makes the layout's messages on a thread of their own, once per process, so that a recording
+/// started later finds them made: the SDK makes them through its own threads, 1–7 ms on this VM
+/// (timed; most of it waiting for those threads), which the writer otherwise spent at its start,
+/// beside the run's first steps, with frames queueing.
+pub fn warm_up() {
+    static STARTED: OnceLock<()> = OnceLock::new();
+    STARTED.get_or_init(|| {
+        let _ = std::thread::Builder::new()
+            .name("glossa-record-layout".into())
+            .spawn(|| {
+                let _ = messages();
+            });
+    });
+}
+
 /// The layout's messages — the blueprint store's info and chunks and the activation command —
 /// made once per process: the layout is the same for every recording (and so, within a process,
 /// are its ids). `Blueprint::send` makes them through two in-memory SDK streams whose threads are

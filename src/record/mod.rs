@@ -25,6 +25,7 @@ use crate::sim::Simulator;
 use nalgebra::Vector3;
 use std::path::{Path, PathBuf};
 
+pub use blueprint::warm_up;
 pub use file::blueprints_reused;
 pub use sink::{Recorder, Summary};
 
