@@ -101,7 +101,7 @@ static NEXT_ID: AtomicU64 = AtomicU64::new(0);
 
 /// `auto`: the share of the run's wall time (since the recording started) that the area function
 /// and formants may take on the writer thread, one extraction kept for the last frame. One is
-/// ≈ 13 M instructions (≈ 1.6 ms at level 1, 10 fast steps), a small part of what the run may
+/// ≈ 11.5 M instructions (≈ 1.2–1.6 ms at level 1, 6–8 fast steps), a small part of what the run may
 /// spend on its recording: a fast 200-step run (30–60 ms) gets the last
 /// frame's only, exact Newton (≈ 9 ms per step) one frame in ≈ 6 at 1 ms per extraction (8–15 of
 /// 200 measured at load ≈ 7, an extraction then ≈ 3 ms), slow controller or TUI steps each.
