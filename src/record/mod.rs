@@ -57,7 +57,7 @@ impl Field {
 }
 
 /// Which frames get the area function and formants. Their extraction costs ≈ 11.5 M instructions
-/// (≈ 1 ms) per frame on the writer thread, 2.7 lagged semi-implicit steps (≈ 4.7 M), so on the
+/// (≈ 1 ms) per frame on the writer thread, 2.4 lagged semi-implicit steps (≈ 4.7 M), so on the
 /// fast path "every frame" would make the run wait for the writer.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Acoustics {
