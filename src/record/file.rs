@@ -110,10 +110,10 @@ const IPC_SCHEMA_ROOM: usize = 16 << 10;
 /// How chunks are encoded: uncompressed protobuf (see the module's note).
 const OPTIONS: EncodingOptions = EncodingOptions::PROTOBUF_UNCOMPRESSED;
 
-/// A message's encoding is kept for the next one up to this size; a larger buffer is freed
-/// after use. (Rerun's `Encoder` keeps its largest, a few MB with the scene's meshes, and frees
-/// it when the file is closed: 0.5–1.6 ms after the last step, measured — the pages go back to
-/// the kernel while the run waits.)
+/// A message's encoding buffer is kept for the next one up to this size (the largest message
+/// of a level-1 recording, 64 frames of fibres, is ≈ 0.4 MB); a larger one is freed after use.
+/// (Dropping rerun's `Encoder`, which keeps its largest, took 0.5–1.6 ms after the last step,
+/// timed; here the writer's state is dropped after the run has its answer, `sink.rs`.)
 const SCRATCH_KEPT: usize = 1 << 20;
 
 /// One recording store written into one file, chunk by chunk, on the calling thread.
@@ -373,8 +373,8 @@ fn arrow_transport(
     chunk: &Chunk,
     batch: &RecordBatch,
 ) -> WriteResult<proto::log_msg::Msg> {
-    // Room for the arrays and their schema at once: grown by doubling, the buffer was copied
-    // ≈ 3 times over (reallocations were a tenth of the writer's instructions, callgrind).
+    // Room for the arrays and their schema at once, not grown by doubling: 1.2 M of the writer's
+    // 49.5 M instructions for 200 fast frames (callgrind; the other reallocations are arrow's).
     let mut ipc = Vec::with_capacity(batch.get_array_memory_size() + IPC_SCHEMA_ROOM);
     let mut w = StreamWriter::try_new(&mut ipc, batch.schema_ref())?;
     w.write(batch)?;

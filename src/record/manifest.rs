@@ -42,6 +42,7 @@ pub struct Manifest {
     /// The parts as they would be after chunks expected at the end ([`Manifest::speculate`]).
     speculation: Option<Box<Speculation>>,
     /// How many times the sorbet schema's parts were made here (not taken from a speculation).
+    #[cfg(test)]
     made: usize,
 }
 
@@ -294,7 +295,10 @@ impl Manifest {
             }
         }
         if self.sorbet_made.is_none() {
-            self.made += 1;
+            #[cfg(test)]
+            {
+                self.made += 1;
+            }
             let schema = Schema::new(self.sorbet.fields());
             let sha256 = RawRrdManifest::compute_sorbet_schema_sha256(&schema)?;
             let encoded = common::Schema::try_from(&schema)?;
@@ -335,7 +339,7 @@ impl Manifest {
     pub fn speculate(&mut self, chunks: &[Chunk]) -> Result<(), ArrowError> {
         let mut m = Manifest {
             sorbet: self.sorbet.clone(),
-            rows: self.rows.clone(),
+            rows: self.rows.columns_only(),
             ..Manifest::default()
         };
         for c in chunks {
@@ -404,6 +408,29 @@ impl Manifest {
 }
 
 impl Rows {
+    /// The same index columns without their rows: all a speculation needs (the layout depends
+    /// on the columns only), instead of a copy of every chunk's row.
+    fn columns_only(&self) -> Rows {
+        let empty = |t: &Temporal| Temporal {
+            timeline: t.timeline,
+            index: Index::padded(0),
+        };
+        Rows {
+            statics: self
+                .statics
+                .keys()
+                .map(|k| (k.clone(), Index::padded(0)))
+                .collect(),
+            temporal: self.temporal.iter().map(|(k, t)| (*k, empty(t))).collect(),
+            columns: self
+                .columns
+                .iter()
+                .map(|(k, t)| (k.clone(), empty(t)))
+                .collect(),
+            ..Rows::default()
+        }
+    }
+
     fn layout_key(&self) -> LayoutKey {
         (
             self.statics.keys().cloned().collect(),

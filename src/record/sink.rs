@@ -312,7 +312,7 @@ impl Recorder {
         // The last frame's area function and formants on this thread, which would otherwise
         // wait, while the writer sends its partial batches: a thread spawned for them at the
         // end started only when the writer was done (the idle vCPU wakes late, measured). The
-        // writer has the frame; this thread a copy (≈ 0.02 ms, once).
+        // writer has the frame; this thread a copy, once.
         let last = take_held(&self.held);
         let follow = last.is_some()
             && match self.acoustics {
