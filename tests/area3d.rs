@@ -2,7 +2,9 @@
 //! box obstacles, and the default model at rest and with GGp.
 use glossa::acoustics::area3d::geom::P2;
 use glossa::acoustics::area3d::neutral_lips;
-use glossa::acoustics::area3d::{cross_section, Extractor, Plane, TongueSurface, Walls, N_PLANES};
+use glossa::acoustics::area3d::{
+    cross_section, Extractor, Plane, Scratch, TongueSurface, Walls, N_PLANES,
+};
 use glossa::acoustics::{formants, LipTable, TractOptions};
 use glossa::model::Model;
 use glossa::muscle::units::N_UNITS;
@@ -64,7 +66,7 @@ fn box_obstacles_exact_reduction() {
         let surf = TongueSurface::new(&mesh);
         let mut segs = Vec::new();
         surf.cut_plane(&mesh.nodes, &plane.o, &plane.t, &plane.n, &mut segs);
-        let cs = cross_section(&w, &plane, &segs, &mut Vec::new());
+        let cs = cross_section(&w, &plane, &segs, &mut Scratch::default());
         assert!(
             (cs.area * 1e4 - exact).abs() < 1e-9,
             "{} vs {exact}",

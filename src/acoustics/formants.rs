@@ -1,6 +1,6 @@
 //! Formants and bandwidths by peak picking on |H(f)|: local maxima on a grid, each refined by
-//! golden-section search on the true function, bandwidths from the −3 dB (half-power) points
-//! found by bisection. Robust by construction: fewer peaks → fewer formants, never NaN.
+//! Brent's search on the true function, bandwidths from the −3 dB (half-power) points found by
+//! safeguarded regula falsi. Robust by construction: fewer peaks → fewer formants, never NaN.
 use super::area::AreaFunction;
 use super::losses::TractOptions;
 use super::tube::{frequency_grid, transfer_function, transfer_function_at};
@@ -74,7 +74,7 @@ pub fn pick_peaks(
         .collect();
     let mut out = Vec::new();
     for (k, &i) in peaks.iter().enumerate().take(max_count) {
-        let (f_pk, l_pk) = golden_max(&eval, grid[i - 1], grid[i + 1]);
+        let (f_pk, l_pk) = brent_max(&eval, grid[i - 1], grid[i + 1]);
         // The −3 dB search stays between the neighbouring troughs.
         let lo_bound = if k == 0 {
             0
@@ -88,12 +88,20 @@ pub fn pick_peaks(
         };
         let target = l_pk - 10.0 * 2f64.log10();
         let left = (lo_bound..i).rev().find(|&j| lv[j] < target).map(|j| {
-            let b = if j + 1 == i { f_pk } else { grid[j + 1] };
-            bisect(&eval, target, grid[j], b)
+            let b = if j + 1 == i {
+                (f_pk, l_pk)
+            } else {
+                (grid[j + 1], lv[j + 1])
+            };
+            bisect(&eval, target, (grid[j], lv[j]), b)
         });
         let right = (i + 1..=hi_bound).find(|&j| lv[j] < target).map(|j| {
-            let a = if j - 1 == i { f_pk } else { grid[j - 1] };
-            bisect(&eval, target, grid[j], a)
+            let a = if j - 1 == i {
+                (f_pk, l_pk)
+            } else {
+                (grid[j - 1], lv[j - 1])
+            };
+            bisect(&eval, target, (grid[j], lv[j]), a)
         });
         let bw = match (left, right) {
             (Some(a), Some(b)) => b - a,
@@ -114,39 +122,119 @@ fn argmin(v: &[f64], a: usize, b: usize) -> usize {
     (a..=b).fold(a, |m, j| if v[j] < v[m] { j } else { m })
 }
 
-/// Golden-section search for the maximum of a unimodal `f` on [a, b] to 1 mHz.
-fn golden_max(f: &impl Fn(f64) -> f64, mut a: f64, mut b: f64) -> (f64, f64) {
-    let r = (5f64.sqrt() - 1.0) / 2.0;
-    let (mut x1, mut x2) = (b - r * (b - a), a + r * (b - a));
-    let (mut f1, mut f2) = (f(x1), f(x2));
-    while b - a > 1e-3 {
-        if f1 < f2 {
-            a = x1;
-            (x1, f1) = (x2, f2);
-            x2 = a + r * (b - a);
-            f2 = f(x2);
+/// Brent's search (parabolic steps, golden-section when they fail; Numerical Recipes §10.3) for
+/// the maximum of a unimodal `f` on [a, b], to ≈ 0.5 mHz: ≈ 10 evaluations where a golden
+/// section needed 22 to 1 mHz (the refinement's evaluations were 40 % of the formant search).
+fn brent_max(f: &impl Fn(f64) -> f64, a: f64, b: f64) -> (f64, f64) {
+    const CGOLD: f64 = 0.381_966_011_250_105_1;
+    const TOL: f64 = 2.5e-4;
+    let h = |x: f64| -f(x);
+    let (mut a, mut b) = (a.min(b), a.max(b));
+    let mut x = a + CGOLD * (b - a);
+    let (mut w, mut v) = (x, x);
+    let mut fx = h(x);
+    let (mut fw, mut fv) = (fx, fx);
+    let (mut d, mut e): (f64, f64) = (0.0, 0.0);
+    for _ in 0..200 {
+        let xm = 0.5 * (a + b);
+        let (tol1, tol2) = (TOL, 2.0 * TOL);
+        if (x - xm).abs() <= tol2 - 0.5 * (b - a) {
+            break;
+        }
+        let mut golden = true;
+        if e.abs() > tol1 {
+            let r = (x - w) * (fx - fv);
+            let mut q = (x - v) * (fx - fw);
+            let mut p = (x - v) * q - (x - w) * r;
+            q = 2.0 * (q - r);
+            if q > 0.0 {
+                p = -p;
+            }
+            q = q.abs();
+            let e_before = e;
+            e = d;
+            if !(p.abs() >= (0.5 * q * e_before).abs() || p <= q * (a - x) || p >= q * (b - x)) {
+                d = p / q;
+                let u = x + d;
+                if u - a < tol2 || b - u < tol2 {
+                    d = tol1.copysign(xm - x);
+                }
+                golden = false;
+            }
+        }
+        if golden {
+            e = if x >= xm { a - x } else { b - x };
+            d = CGOLD * e;
+        }
+        let u = if d.abs() >= tol1 {
+            x + d
         } else {
-            b = x2;
-            (x2, f2) = (x1, f1);
-            x1 = b - r * (b - a);
-            f1 = f(x1);
+            x + tol1.copysign(d)
+        };
+        let fu = h(u);
+        if fu <= fx {
+            if u >= x {
+                a = x;
+            } else {
+                b = x;
+            }
+            (v, fv, w, fw, x, fx) = (w, fw, x, fx, u, fu);
+        } else {
+            if u < x {
+                a = u;
+            } else {
+                b = u;
+            }
+            if fu <= fw || w == x {
+                (v, fv, w, fw) = (w, fw, u, fu);
+            } else if fu <= fv || v == x || v == w {
+                (v, fv) = (u, fu);
+            }
         }
     }
-    let x = 0.5 * (a + b);
-    (x, f(x))
+    (x, -fx)
 }
 
-/// Frequency in [lo, hi] where `f` crosses `target`; `f(below) < target ≤ f(above)`.
-fn bisect(f: &impl Fn(f64) -> f64, target: f64, mut below: f64, mut above: f64) -> f64 {
-    for _ in 0..60 {
+/// Frequency between `below` and `above` where `f` crosses `target`, given `f` there
+/// (`f(below) < target ≤ f(above)`), to a bracket of 0.1 mHz: regula falsi with the Illinois
+/// rule (the retained end's value halved when it is retained twice), a bisection step
+/// whenever the secant's point falls outside the bracket — ≈ 6 evaluations where bisection
+/// needed 17.
+fn bisect(
+    f: &impl Fn(f64) -> f64,
+    target: f64,
+    (mut below, f_below): (f64, f64),
+    (mut above, f_above): (f64, f64),
+) -> f64 {
+    let (mut gb, mut ga) = (f_below - target, f_above - target);
+    let mut side = 0i8;
+    for _ in 0..100 {
         if (above - below).abs() < 1e-4 {
             break;
         }
-        let m = 0.5 * (below + above);
-        if f(m) < target {
+        let mid = 0.5 * (below + above);
+        let secant = (below * ga - above * gb) / (ga - gb);
+        let (lo, hi) = (below.min(above), below.max(above));
+        let m = if secant > lo && secant < hi && gb < 0.0 && ga >= 0.0 {
+            secant
+        } else {
+            mid
+        };
+        let g = f(m) - target;
+        if g < 0.0 {
             below = m;
+            gb = g;
+            if side < 0 {
+                ga *= 0.5;
+            }
+            side = -1;
         } else {
             above = m;
+            ga = g;
+            if side > 0 {
+                gb *= 0.5;
+            }
+            side = 1;
         }
     }
     0.5 * (below + above)
@@ -182,6 +270,28 @@ mod tests {
         assert!((p[0].freq_hz - 700.0).abs() < 3.0 && (p[1].freq_hz - 1800.0).abs() < 3.0);
         assert!((p[0].bandwidth_hz / 80.0 - 1.0).abs() < 0.05, "{:?}", p);
         assert!((p[1].bandwidth_hz / 120.0 - 1.0).abs() < 0.05, "{:?}", p);
+    }
+
+    /// One resonance, 10·log10 of 1/((f − F)² + (B/2)²): its peak is at F and its half-power
+    /// points at F ± B/2 exactly. Brent's search and the regula falsi find them to a millihertz
+    /// in fewer than 30 evaluations of the curve (golden section and bisection needed ≈ 56).
+    #[test]
+    fn one_resonance_to_a_millihertz_in_few_evaluations() {
+        for (fc, b) in [(1234.567_f64, 87.65_f64), (512.3, 40.0), (3456.7, 250.0)] {
+            let calls = std::cell::Cell::new(0);
+            let curve = |f: f64| -10.0 * ((f - fc).powi(2) + (b / 2.0).powi(2)).log10();
+            let counted = |f: f64| {
+                calls.set(calls.get() + 1);
+                curve(f)
+            };
+            let grid: Vec<f64> = (1..500).map(|k| k as f64 * 10.0).collect();
+            let lv: Vec<f64> = grid.iter().map(|&f| curve(f)).collect();
+            let p = pick_peaks(&grid, &lv, counted, 4);
+            assert_eq!(p.len(), 1);
+            assert!((p[0].freq_hz - fc).abs() < 1e-3, "{:?} vs {fc}", p[0]);
+            assert!((p[0].bandwidth_hz - b).abs() < 1e-3, "{:?} vs {b}", p[0]);
+            assert!(calls.get() < 30, "{} evaluations", calls.get());
+        }
     }
 
     /// Random tracts (10–49 sections, 14–20 cm, 0.1–10 cm²): the same formants and bandwidths

@@ -14,7 +14,7 @@ pub mod tongue;
 pub mod walls;
 
 pub use midline::Midline;
-pub use section::{cross_section, CrossSection, Plane};
+pub use section::{cross_section, CrossSection, Plane, Scratch};
 pub use tongue::{Seg, TongueSurface};
 pub use walls::Walls;
 
@@ -122,7 +122,7 @@ impl Extractor {
             )));
         }
         let dl = len / self.n_planes as f64;
-        let mut zs = Vec::new();
+        let mut scratch = section::Scratch::default();
         let mut planes = Vec::with_capacity(self.n_planes);
         for i in 0..self.n_planes {
             let s = (i as f64 + 0.5) * dl;
@@ -134,7 +134,7 @@ impl Extractor {
             };
             self.surface
                 .cut_plane(x, &plane.o, &plane.t, &plane.n, &mut segs);
-            let mut section = cross_section(walls, &plane, &segs, &mut zs);
+            let mut section = cross_section(walls, &plane, &segs, &mut scratch);
             if section.missed {
                 // No upper wall on this plane's line (can happen only at the tract's ends):
                 // continue the neighbour's section rather than closing the tube.

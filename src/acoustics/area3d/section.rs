@@ -10,7 +10,7 @@
 //! quadratic under the vault), so a 2-point Gauss rule on those intervals is exact for
 //! polyhedral tongues and parabolic vaults; intervals are also split to ≤ 2 mm to bound the error
 //! where the vaulted wall passes a roof vertex or a chord closes.
-use super::geom::{left, line_segment, P2};
+use super::geom::{cross, left, line_segment, P2};
 use super::tongue::Seg;
 use super::walls::Walls;
 
@@ -48,6 +48,79 @@ struct Ctx<'a> {
     v0: f64,
     k0: usize,
     hw: f64,
+    /// The plane's own wall piece and its neighbours, as [`Piece`]s.
+    near: [Piece; NEAR],
+    n_near: usize,
+}
+
+/// Upper-wall segments searched at each lateral z: the plane's own and two either side.
+const NEAR: usize = 5;
+
+/// How an upper-wall segment moves laterally.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Shape {
+    Flat,
+    Vaulted,
+    Rounded,
+}
+
+/// One upper-wall segment `a → b` against the plane's line `o + v·n`, the crossing's terms
+/// that do not depend on z: shifted by `g·u` (a fixed direction for the segment, a size `g` for
+/// the z) the segment is crossed at s = (cs − g·ps)/den along it and v = (cv − g·pv)/den on the
+/// line (the cross products of [`line_segment`] are linear in the shift). A chord tested each
+/// segment's crossing anew at each z: ≈ 0.6 of its ≈ 590 instructions.
+#[derive(Debug, Clone, Copy)]
+struct Piece {
+    shape: Shape,
+    den: f64,
+    cs: f64,
+    ps: f64,
+    cv: f64,
+    pv: f64,
+}
+
+impl Piece {
+    const NONE: Piece = Piece {
+        shape: Shape::Flat,
+        den: 0.0,
+        cs: 0.0,
+        ps: 0.0,
+        cv: 0.0,
+        pv: 0.0,
+    };
+
+    fn new(w: &Walls, j: usize, plane: &Plane) -> Piece {
+        let (a, b) = (w.upper[j], w.upper[j + 1]);
+        let e = b - a;
+        let (shape, u) = if w.vaulted[j] {
+            (Shape::Vaulted, P2::new(0.0, 1.0))
+        } else if w.rounded[j] && w.round_depth > 0.0 {
+            (Shape::Rounded, left(&e) / e.norm())
+        } else {
+            (Shape::Flat, P2::zeros())
+        };
+        let ao = a - plane.o;
+        Piece {
+            shape,
+            den: cross(&plane.n, &e),
+            cs: cross(&ao, &plane.n),
+            ps: cross(&u, &plane.n),
+            cv: cross(&ao, &e),
+            pv: cross(&u, &e),
+        }
+    }
+
+    /// v of the crossing with the segment shifted by `g` (None if parallel or missed).
+    #[inline]
+    fn crossing(&self, g: f64) -> Option<f64> {
+        if self.den.abs() < 1e-300 {
+            return None;
+        }
+        let s = (self.cs - g * self.ps) / self.den;
+        (0.0..1.0)
+            .contains(&s)
+            .then(|| (self.cv - g * self.pv) / self.den)
+    }
 }
 
 impl Ctx<'_> {
@@ -77,15 +150,19 @@ impl Ctx<'_> {
         let mut best: Option<f64> = None;
         // Only the plane's own wall piece and its neighbours: the plane's line also crosses far
         // parts of the wall (the roof, seen from the bottom of the pharynx), which are not the
-        // lateral continuation of this section's wall.
-        let near = self.k0.saturating_sub(2)..(self.k0 + 3).min(w.upper.len() - 1);
-        for (j, s) in w.upper.windows(2).enumerate() {
-            if !near.contains(&j) {
-                continue;
-            }
-            let sh = self.shift(j, z);
-            if let Some(v) = line_segment(&self.plane.o, &self.plane.n, &(s[0] - sh), &(s[1] - sh))
-            {
+        // lateral continuation of this section's wall. Shift sizes as in [`Ctx::shift`].
+        let vault = w.vault(z);
+        let round = {
+            let t = (z / self.hw).clamp(-1.0, 1.0);
+            w.round_depth * (1.0 - (1.0 - t * t).sqrt())
+        };
+        for p in &self.near[..self.n_near] {
+            let g = match p.shape {
+                Shape::Flat => 0.0,
+                Shape::Vaulted => vault,
+                Shape::Rounded => round,
+            };
+            if let Some(v) = p.crossing(g) {
                 if best.is_none_or(|b| (v - self.v0).abs() < (b - self.v0).abs()) {
                     best = Some(v);
                 }
@@ -107,10 +184,16 @@ impl Ctx<'_> {
 
     /// The air chord at lateral z: (length ≥ 0, lower end v).
     fn chord(&self, z: f64) -> (f64, f64) {
+        self.chord_among(z, self.segs.iter())
+    }
+
+    /// [`Ctx::chord`] with only `segs` of the cut, which must include every segment spanning z
+    /// (the result is the same: the lowest end is a maximum and the crossings above a count).
+    fn chord_among<'s>(&self, z: f64, segs: impl Iterator<Item = &'s Seg>) -> (f64, f64) {
         let vh = self.wall_v(z);
         let mut lo = vh - self.walls.max_depth;
         let mut above = 0u32;
-        for s in self.segs {
+        for s in segs {
             if (s.a[1] <= z) != (s.b[1] <= z) {
                 let v = s.a[0] + (z - s.a[1]) / (s.b[1] - s.a[1]) * (s.b[0] - s.a[0]);
                 if v >= vh {
@@ -136,13 +219,25 @@ impl Ctx<'_> {
     }
 }
 
+/// Space a cross-section reuses from the previous plane's.
+#[derive(Debug, Default)]
+pub struct Scratch {
+    /// The z that bound the integration intervals.
+    zs: Vec<f64>,
+    /// The cut's segments by their lower z, and those that may span the current interval.
+    order: Vec<(f64, usize)>,
+    active: Vec<usize>,
+    /// The floors' crossings.
+    fixed: Vec<f64>,
+}
+
 /// The cross-section of the airway in `plane`; `segs` is the tongue's cut by the plane
-/// ([`super::tongue::TongueSurface::cut_plane`]); `zs` is scratch space.
+/// ([`super::tongue::TongueSurface::cut_plane`]).
 pub fn cross_section(
     walls: &Walls,
     plane: &Plane,
     segs: &[Seg],
-    zs: &mut Vec<f64>,
+    scratch: &mut Scratch,
 ) -> CrossSection {
     let mut hit: Option<(f64, usize)> = None;
     for (j, s) in walls.upper.windows(2).enumerate() {
@@ -167,18 +262,32 @@ pub fn cross_section(
     let e = b - a;
     let f = ((plane.o + plane.n * v0 - a).dot(&e) / e.norm_squared()).clamp(0.0, 1.0);
     let hw = walls.half_width[k0] + (walls.half_width[k0 + 1] - walls.half_width[k0]) * f;
-    let mut fixed = Vec::new();
+    let Scratch {
+        zs,
+        order,
+        active,
+        fixed,
+    } = scratch;
+    fixed.clear();
     for f in &walls.floors {
-        super::geom::line_polyline(&plane.o, &plane.n, f, &mut fixed);
+        super::geom::line_polyline(&plane.o, &plane.n, f, fixed);
+    }
+    let mut near = [Piece::NONE; NEAR];
+    let mut n_near = 0;
+    for j in k0.saturating_sub(2)..(k0 + 3).min(walls.upper.len() - 1) {
+        near[n_near] = Piece::new(walls, j, plane);
+        n_near += 1;
     }
     let ctx = Ctx {
         walls,
         plane,
         segs,
-        fixed: &fixed,
+        fixed,
         v0,
         k0,
         hw,
+        near,
+        n_near,
     };
     zs.clear();
     zs.push(-hw);
@@ -194,17 +303,34 @@ pub fn cross_section(
         }
     }
     zs.sort_unstable_by(f64::total_cmp);
+    // A sweep over z: each interval's chords test only the segments whose z-range overlaps it
+    // (a chord tested every segment of the cut: 5 of an extraction's 8 M instructions).
+    order.clear();
+    order.extend(
+        segs.iter()
+            .enumerate()
+            .map(|(i, s)| (s.a[1].min(s.b[1]), i)),
+    );
+    order.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+    active.clear();
+    let mut next = 0;
     let mut area = 0.0;
     for w in zs.windows(2) {
         let span = w[1] - w[0];
         if span <= 1e-12 {
             continue;
         }
+        while next < order.len() && order[next].0 < w[1] {
+            active.push(order[next].1);
+            next += 1;
+        }
+        active.retain(|&i| segs[i].a[1].max(segs[i].b[1]) > w[0]);
+        let among = |z: f64| ctx.chord_among(z, active.iter().map(|&i| &segs[i])).0;
         let n = (span / MAX_STEP).ceil() as usize;
         let h = span / n as f64;
         for i in 0..n {
             let c = w[0] + (i as f64 + 0.5) * h;
-            area += 0.5 * h * (ctx.chord(c - G * h).0 + ctx.chord(c + G * h).0);
+            area += 0.5 * h * (among(c - G * h) + among(c + G * h));
         }
     }
     CrossSection {

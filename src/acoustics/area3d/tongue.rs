@@ -47,6 +47,9 @@ impl TongueSurface {
     }
 }
 
+/// The signed distances are taken once per point, not once per triangle corner (each point is
+/// a corner of about six): the triangle loop then only compares signs (a cut by a plane cost
+/// ≈ 58 instructions per triangle, most of an extraction's plane cuts; ≈ 1 in 16 is cut).
 fn cut(
     tris: &[[usize; 3]],
     x: &[Vector3<f64>],
@@ -54,13 +57,14 @@ fn cut(
     coords: impl Fn(&Vector3<f64>) -> [f64; 2],
     out: &mut Vec<Seg>,
 ) {
+    let ds: Vec<f64> = x.iter().map(d).collect();
     for tri in tris {
-        let p = [&x[tri[0]], &x[tri[1]], &x[tri[2]]];
-        let s = [d(p[0]), d(p[1]), d(p[2])];
+        let s = [ds[tri[0]], ds[tri[1]], ds[tri[2]]];
         let pos = [s[0] >= 0.0, s[1] >= 0.0, s[2] >= 0.0];
         if pos[0] == pos[1] && pos[1] == pos[2] {
             continue;
         }
+        let p = [&x[tri[0]], &x[tri[1]], &x[tri[2]]];
         let mut ends = [[0.0; 2]; 2];
         let mut k = 0;
         for (i, j) in [(0, 1), (1, 2), (2, 0)] {
