@@ -43,17 +43,25 @@ pub fn send(out: &mut Out) -> WriteResult<()> {
     out.send_blueprint(messages().map_err(WriteError::Blueprint)?)
 }
 
-/// Makes the layout's messages on a thread of their own, once per process, so that a recording
-/// started later finds them made: the SDK makes them through its own threads, 1–7 ms on this VM
-/// (timed; most of it waiting for those threads), which the writer otherwise spent at its start,
-/// beside the run's first steps, with frames queueing.
+/// Makes the layout's messages on a thread of their own, once per process, and encodes them as
+/// a recording writes them ([`super::file::write_layout_ahead`]), so that a recording started
+/// later finds both done: the SDK makes the messages through its own threads, 1–7 ms on this VM
+/// (timed; most of it waiting for those threads), and their encoding is ≈ 9.8 M instructions,
+/// which the writer otherwise spent at its start, beside the run's first steps, with frames
+/// queueing.
 pub fn warm_up() {
     static STARTED: OnceLock<()> = OnceLock::new();
     STARTED.get_or_init(|| {
+        // Also the Ctrl-C handler's thread, which the first recording of a process otherwise
+        // starts (0.06–0.17 ms on the solver's thread, once 1.3 ms; timed).
+        super::sink::install_signal_handler();
         let _ = std::thread::Builder::new()
             .name("glossa-record-layout".into())
             .spawn(|| {
-                let _ = messages();
+                if let Ok(msgs) = messages() {
+                    // Only time is lost if it fails: the recording then encodes the layout.
+                    let _ = super::file::write_layout_ahead(msgs);
+                }
             });
     });
 }

@@ -342,6 +342,12 @@ impl Out {
         Ok(())
     }
 
+    /// Write out what is buffered.
+    pub fn flush(&mut self) -> WriteResult<()> {
+        self.file.flush()?;
+        Ok(())
+    }
+
     /// The end-of-stream marker with the footer (a manifest of every chunk per store) and the
     /// stream footer that locates it, as `Encoder::finish` writes them, then the buffer.
     pub fn finish(&mut self) -> WriteResult<()> {
@@ -362,6 +368,23 @@ impl Out {
         self.file.flush()?;
         Ok(())
     }
+}
+
+/// The layout encoded, as a recording's writer encodes it after the stream's start, into a
+/// stream that goes nowhere, so that the process's first recording writes it as a later one
+/// does ([`Out::send_blueprint`]: the same bytes where the layout starts at the same byte, which
+/// it does, the stream's start having the same size in every recording of a process). Also
+/// runs the chunk encoder's code once, before a recording needs it.
+pub fn write_layout_ahead(msgs: &'static [LogMsg]) -> WriteResult<()> {
+    #[cfg(unix)]
+    {
+        let mut out = Out::create(Path::new("/dev/null"))?;
+        out.send_blueprint(msgs)?;
+        out.file.flush()?;
+    }
+    #[cfg(not(unix))]
+    let _ = msgs;
+    Ok(())
 }
 
 /// A chunk's transport message as `re_log_encoding` makes it (`arrow_msg_app_to_transport`: the

@@ -16,8 +16,16 @@ use std::sync::{Arc, Condvar, Mutex, OnceLock};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
-/// How often an idle writer looks for frames.
+/// How often a closing recorder looks whether its writer has gone.
 const POLL: Duration = Duration::from_millis(2);
+/// How long the writer naps between looks for frames: from `NAP_MIN` while they come (halved at
+/// each look that finds one) to `NAP_MAX` when none come (doubled at each that does not). The
+/// frames that queue during a nap are what the writer must still convert when the run ends:
+/// with 2 ms naps, 7–16 frames of 1 s fast speech (measured), ≈ 0.5 ms after the last step;
+/// 1 ms halves that without more wake-ups than a fast run's frames bring (0.5 ms cost ≈ 1 ms more
+/// of the writer's CPU per second of speech, 0.2 ms ≈ 2 ms: each wake-up is dear on this VM).
+const NAP_MIN: Duration = Duration::from_millis(1);
+const NAP_MAX: Duration = Duration::from_millis(8);
 
 enum Msg {
     Frame(Box<Frame>),
@@ -116,7 +124,7 @@ fn auto_due(spent: f64, cost: f64, elapsed: f64) -> bool {
 }
 
 /// Install (once) a thread that finalises every open recording on SIGINT/SIGTERM, then exits.
-fn install_signal_handler() {
+pub(super) fn install_signal_handler() {
     static ONCE: OnceLock<()> = OnceLock::new();
     ONCE.get_or_init(|| {
         #[cfg(unix)]
@@ -432,7 +440,8 @@ fn write_loop(
     // nothing, once they have been made, until a chunk brings a new column), and, when the
     // last frame will get its area function and formants at the end, those parts as they will
     // be with them (`Out::speculate`: their columns are new at the end of a fast run).
-    let next = |out: &mut Out, bare: Option<&Frame>| loop {
+    let mut nap = NAP_MAX;
+    let mut next = |out: &mut Out, bare: Option<&Frame>| loop {
         match rx.try_recv() {
             Ok(m) => return Some(m),
             Err(TryRecvError::Empty) => {
@@ -443,7 +452,15 @@ fn write_loop(
                 if let Ok(m) = rx.try_recv() {
                     return Some(m);
                 }
-                std::thread::park_timeout(POLL)
+                std::thread::park_timeout(nap);
+                match rx.try_recv() {
+                    Ok(m) => {
+                        nap = (nap / 2).max(NAP_MIN);
+                        return Some(m);
+                    }
+                    Err(TryRecvError::Empty) => nap = (nap * 2).min(NAP_MAX),
+                    Err(TryRecvError::Disconnected) => return None,
+                }
             }
             Err(TryRecvError::Disconnected) => return None,
         }
@@ -502,14 +519,19 @@ fn write_loop(
     // for their sum); after Ctrl-C here.
     batch.finish(out)?;
     let last = match close {
-        Some(Some(f)) => loop {
+        Some(Some(f)) => {
+            // What is buffered goes to the file while the acoustics are computed (up to 64 kB,
+            // of the ≈ 0.2 MB the end writes with the footer).
+            out.flush()?;
             // Until the solver's thread sends them (or has gone: then without).
-            match rx.recv() {
-                Ok(Msg::Acoustics(a)) => break Some((f, *a)),
-                Ok(_) => continue,
-                Err(_) => break None,
+            loop {
+                match rx.recv() {
+                    Ok(Msg::Acoustics(a)) => break Some((f, *a)),
+                    Ok(_) => continue,
+                    Err(_) => break None,
+                }
             }
-        },
+        }
         // Had them, or needs none.
         Some(None) => None,
         None => bare.map(|f| {
