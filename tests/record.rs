@@ -331,8 +331,9 @@ fn acoustics_follow_their_cadence_and_the_last_frame_has_them() {
         [0, 4, 5]
     );
     assert!(acoustic_frames(&mut sim, &rest, 3, Acoustics::Off).is_empty());
-    // Auto depends on how far the writer lags; the last frame always has them.
+    // Auto depends on how far the writer lags; the first and the last frame always have them.
     let auto = acoustic_frames(&mut sim, &rest, 6, Acoustics::Auto);
+    assert_eq!(auto.first(), Some(&0), "{auto:?}");
     assert_eq!(auto.last(), Some(&5), "{auto:?}");
 }
 

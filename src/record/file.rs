@@ -355,16 +355,20 @@ impl Out {
         if let Some(m) = self.manifest.take() {
             footer_part(m.finish(self.store.clone())?, &mut footer)?;
         }
-        let mut tail = Vec::with_capacity(footer.len() + 64);
+        // Header, footer and stream footer written in turn, not copied into one buffer first:
+        // the footer is > 0.1 MB at the end of a 1-s run, and the run waits for this.
+        let mut head = Vec::with_capacity(32);
         MessageHeader {
             kind: MessageKind::End,
             len: footer.len() as u64,
         }
-        .to_rrd_bytes(&mut tail)?;
-        let at = self.end + tail.len() as u64;
-        tail.extend_from_slice(&footer);
-        StreamFooter::from_rrd_footer_bytes(at, &footer).to_rrd_bytes(&mut tail)?;
-        self.file.write_all(&tail)?;
+        .to_rrd_bytes(&mut head)?;
+        let at = self.end + head.len() as u64;
+        let mut stream_footer = Vec::with_capacity(64);
+        StreamFooter::from_rrd_footer_bytes(at, &footer).to_rrd_bytes(&mut stream_footer)?;
+        self.file.write_all(&head)?;
+        self.file.write_all(&footer)?;
+        self.file.write_all(&stream_footer)?;
         self.file.flush()?;
         Ok(())
     }

@@ -56,18 +56,18 @@ impl Field {
     }
 }
 
-/// Which frames get the area function and formants. Their extraction costs ≈ 11.5 M instructions
-/// (≈ 1 ms) per frame on the writer thread, 2.4 lagged semi-implicit steps (≈ 4.7 M), so on the
-/// fast path "every frame" would make the run wait for the writer.
+/// Which frames get the area function and formants. Their extraction costs ≈ 6.3 M instructions
+/// (≈ 0.5–0.6 ms) per frame on the writer thread, 1.3 lagged semi-implicit steps (≈ 4.7 M), so
+/// on the fast path "every frame" would make the run wait for the writer.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Acoustics {
     /// None (`--record-no-acoustics`).
     Off,
-    /// Within a share of the run's time ([`sink::AUTO_ACOUSTICS_SHARE`], 2 %): a frame gets
-    /// them when no later frame is waiting and the extractions so far, with this one and one
-    /// kept for the last frame, took at most that share of the wall time since the recording
-    /// started (an extraction guessed at 1 ms until one is measured); the last frame always.
-    /// So few on the fast path, most frames of slow controller or TUI steps.
+    /// The first frame, then within a share of the run's time ([`sink::AUTO_ACOUSTICS_SHARE`],
+    /// 2 %): a frame gets them when no later frame is waiting and the extractions so far, with
+    /// this one and one kept for the last frame, took at most that share of the wall time since
+    /// the recording started; the last frame always. So the start and the end on the fast
+    /// path, most frames of slow controller or TUI steps.
     Auto,
     /// The first frame, each n-th after it, and the last (deterministic).
     Every(usize),
@@ -79,7 +79,7 @@ impl Acoustics {
         match self {
             Acoustics::Off => "none".into(),
             Acoustics::Auto => {
-                "auto: the frames within 2 % of the run's wall time, and the last".into()
+                "auto: the first, those within 2 % of the run's wall time, and the last".into()
             }
             Acoustics::Every(1) => "every frame".into(),
             Acoustics::Every(n) => format!("the first frame, every {n}-th after it, and the last"),
@@ -244,11 +244,11 @@ pub struct RecordArgs {
     /// Field that colours the tongue surface in the recording.
     #[arg(long, value_enum, default_value = "displacement")]
     pub record_field: Field,
-    /// Leave the area function and formants out of the recording (saves ≈ 1 ms per frame).
+    /// Leave the area function and formants out of the recording (saves ≈ 0.5 ms per frame that has them).
     #[arg(long)]
     pub record_no_acoustics: bool,
-    /// Which frames get the area function and formants: `auto` (as many as fit in 2 % of the
-    /// run's time, and the last) or N (the first, every N-th after it, and the last).
+    /// Which frames get the area function and formants: `auto` (the first, as many as fit in 2 %
+    /// of the run's time, and the last) or N (the first, every N-th after it, and the last).
     #[arg(long, value_name = "N|auto", default_value = "auto", value_parser = parse_acoustics_every)]
     pub record_acoustics_every: Acoustics,
     /// Record every N-th step only (the first and each N-th after it).

@@ -108,11 +108,11 @@ fn active() -> &'static Active {
 static NEXT_ID: AtomicU64 = AtomicU64::new(0);
 
 /// `auto`: the share of the run's wall time (since the recording started) that the area function
-/// and formants may take on the writer thread, one extraction kept for the last frame. One is
-/// ≈ 11.5 M instructions (≈ 1.2–1.6 ms at level 1, 6–8 fast steps), a small part of what the run may
-/// spend on its recording: a fast 200-step run (30–60 ms) gets the last
-/// frame's only, exact Newton (≈ 9 ms per step) one frame in ≈ 6 at 1 ms per extraction (8–15 of
-/// 200 measured at load ≈ 7, an extraction then ≈ 3 ms), slow controller or TUI steps each.
+/// and formants may take on the writer thread after the first frame's, one extraction kept for
+/// the last frame. One is ≈ 6.3 M instructions (≈ 0.5–0.6 ms at level 1, 3–4 fast steps), a
+/// small part of what the run may spend on its recording: a fast 200-step run (25–35 ms) gets the
+/// first and the last frame's only, exact Newton (≈ 6 ms per step) 29–30 frames of 200
+/// (measured), slow controller or TUI steps each.
 pub const AUTO_ACOUSTICS_SHARE: f64 = 0.02;
 /// `auto`'s estimate of an extraction (s) until one has been measured.
 const ACOUSTICS_GUESS_S: f64 = 1e-3;
@@ -478,8 +478,12 @@ fn write_loop(
                 batch.push(out, scene, &f, opts.field)?;
                 let due = match opts.acoustics {
                     Acoustics::Off => false,
+                    // The first frame always (the run's start, and its cost measured; on the
+                    // writer, so that the last frame's, on the solver's thread, finds the code
+                    // run once), then what fits in the share.
                     Acoustics::Auto => {
-                        waiting == 0 && auto_due(spent, cost, start.elapsed().as_secs_f64())
+                        n == 0
+                            || waiting == 0 && auto_due(spent, cost, start.elapsed().as_secs_f64())
                     }
                     Acoustics::Every(k) => n % k.max(1) == 0,
                 };
@@ -515,8 +519,8 @@ fn write_loop(
     }
     // The partial batches and the ends of held runs, then the last frame's area function and
     // formants: after `Close` from the solver's thread, which computed them beside the partial
-    // batches (the run waits for the longer, ≈ 1.2–1.9 ms against 0.4–0.8 ms at level 1, not
-    // for their sum); after Ctrl-C here.
+    // batches (the run waits for the longer, ≈ 0.6–0.8 ms against 0.4–0.9 ms at level 1 in a
+    // process's first recording, not for their sum); after Ctrl-C here.
     batch.finish(out)?;
     let last = match close {
         Some(Some(f)) => {

@@ -150,7 +150,7 @@ fn time_point(f: &Frame) -> TimePoint {
 /// why its tract could not be extracted.
 pub type FrameAcoustics = std::result::Result<(Vec<[f64; 2]>, Vec<f64>), String>;
 
-/// The expensive part (≈ 11.5 M instructions at level 1), which touches no file: it may run on
+/// The expensive part (≈ 6.3 M instructions at level 1), which touches no file: it may run on
 /// another thread while the writer sends chunks.
 pub fn acoustics(scene: &Scene, f: &Frame) -> FrameAcoustics {
     (|| -> crate::error::Result<_> {
