@@ -107,7 +107,8 @@ pub fn main() -> ExitCode {
         Command::Evaluate(a) => Some(&a.rec),
         _ => None,
     };
-    if rec.is_some_and(|r| r.record.is_some()) {
+    // The dashboard may start a recording at any moment (`s`), so it always warms up.
+    if rec.is_some_and(|r| r.record.is_some()) || matches!(cli.command, Command::Tui(_)) {
         crate::record::warm_up();
     }
     let result = match &cli.command {
