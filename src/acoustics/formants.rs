@@ -93,7 +93,7 @@ pub fn pick_peaks(
             } else {
                 (grid[j + 1], lv[j + 1])
             };
-            bisect(&eval, target, (grid[j], lv[j]), b)
+            crossing(&eval, target, (grid[j], lv[j]), b)
         });
         let right = (i + 1..=hi_bound).find(|&j| lv[j] < target).map(|j| {
             let a = if j - 1 == i {
@@ -101,7 +101,7 @@ pub fn pick_peaks(
             } else {
                 (grid[j - 1], lv[j - 1])
             };
-            bisect(&eval, target, (grid[j], lv[j]), a)
+            crossing(&eval, target, (grid[j], lv[j]), a)
         });
         let bw = match (left, right) {
             (Some(a), Some(b)) => b - a,
@@ -200,7 +200,7 @@ fn brent_max(f: &impl Fn(f64) -> f64, a: f64, b: f64) -> (f64, f64) {
 /// rule (the retained end's value halved when it is retained twice), a bisection step
 /// whenever the secant's point falls outside the bracket — ≈ 6 evaluations where bisection
 /// needed 17.
-fn bisect(
+fn crossing(
     f: &impl Fn(f64) -> f64,
     target: f64,
     (mut below, f_below): (f64, f64),
