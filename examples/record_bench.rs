@@ -18,11 +18,11 @@
 //! also gives the median and quartiles of each recorded run against the run just before it),
 //! `CADENCE=off|auto|every` runs only that row.
 //! (`first [lagged] [no-acoustics|every-frame] [with-equilibrium] [cold-layout]`: one run without
-//! and one with the process's first recording, after a warm-up — what a single command pays, the
-//! layout not yet encoded; run it in a loop of processes for a median. `with-equilibrium`: the
+//! and one with the process's first recording, after a warm-up — what a single command pays (no
+//! recording written before in the process); run it in a loop of processes for a median. `with-equilibrium`: the
 //! rest equilibrium from the unloaded state first, timed too, as `glossa simulate --mode
-//! dynamic` runs it after opening its recorder. `cold-layout`: the layout's messages not made
-//! ahead, beside the model's loading, as the commands make them — see `record::warm_up`.)
+//! dynamic` runs it after opening its recorder. `cold-layout`: the layout not made and encoded
+//! ahead, beside the model's loading, as the commands do — see `record::warm_up`.)
 //! (`once off|on [lagged] [no-acoustics|every-frame]`: a single run of `STEPS` steps;
 //! `lagged` or `exact` alone: only that stepping.) Each row also gives the CPU time of the
 //! solver thread and of all other threads (the writer) per run, from
@@ -187,8 +187,8 @@ fn options(acoustics: Acoustics) -> RecordOptions {
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    // As the commands do when they are asked to record (unless `cold-layout`): the layout's
-    // messages made beside the model's loading.
+    // As the commands do when they are asked to record (unless `cold-layout`): the layout made
+    // and encoded beside the model's loading.
     if !args.iter().any(|a| a == "cold-layout") {
         glossa::record::warm_up();
     }
@@ -211,8 +211,8 @@ fn main() {
             Acoustics::Auto
         });
         if first {
-            // The process's first recording, as a command's: the layout not yet encoded
-            // (later recordings of a process write it as the first encoded it).
+            // The process's first recording, as a command's: only `warm_up` (unless
+            // `cold-layout`) has encoded the layout before it.
             let from = has("with-equilibrium").then_some(unloaded.as_slice());
             run_from(&mut sim, &rest, from, None, path); // warm-up
             let off = run_from(&mut sim, &rest, from, None, path);

@@ -435,7 +435,6 @@ impl Batch {
         self.acoustics.push(out, f, a)
     }
 
-    /// Send the buffered area functions and formants now (after the last frame's).
     /// Sends what `f`'s area function and formants would be sent as, for [`Out::speculate`]:
     /// the same entities and columns with stand-in values (two sections, four formants).
     pub fn speculate_acoustics(out: &mut Out, f: &Frame) -> WriteResult<()> {
@@ -448,6 +447,7 @@ impl Batch {
         rows.send(out)
     }
 
+    /// Send the buffered area functions and formants now (after the last frame's).
     pub fn send_acoustics(&mut self, out: &mut Out) -> WriteResult<()> {
         self.acoustics.send(out)
     }

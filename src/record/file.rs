@@ -7,9 +7,8 @@
 //! the SDK's blueprint API, the footer with its manifests at the end — as `re_log_encoding`
 //! encodes and frames them (the messages made here: `arrow_transport`, `footer_part`; the
 //! framing as its `Encoder` writes it, [`Out::write`]), in the order the writer sends,
-//! uncompressed (rerun's `FileSink` always
-//! LZ4-compresses, ≈ 30 % of the recording's CPU on the fast path; the viewer and `rerun rrd
-//! verify` read both).
+//! uncompressed (rerun's `FileSink` always LZ4-compresses, ≈ 30 % of the recording's CPU on the
+//! fast path; the viewer and `rerun rrd verify` read both).
 //!
 //! The footer is built here rather than by the encoder, which builds both stores' manifests and
 //! encodes them only when the file is closed — 1.6–5.5 ms after the last step, most of it
@@ -384,7 +383,7 @@ pub fn write_layout_ahead(msgs: &'static [LogMsg]) -> WriteResult<()> {
     {
         let mut out = Out::create(Path::new("/dev/null"))?;
         out.send_blueprint(msgs)?;
-        out.file.flush()?;
+        out.flush()?;
     }
     #[cfg(not(unix))]
     let _ = msgs;

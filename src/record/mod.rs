@@ -244,7 +244,8 @@ pub struct RecordArgs {
     /// Field that colours the tongue surface in the recording.
     #[arg(long, value_enum, default_value = "displacement")]
     pub record_field: Field,
-    /// Leave the area function and formants out of the recording (saves ≈ 0.5 ms per frame that has them).
+    /// Leave the area function and formants out of the recording (saves ≈ 0.5 ms per frame that
+    /// would have them).
     #[arg(long)]
     pub record_no_acoustics: bool,
     /// Which frames get the area function and formants: `auto` (the first, as many as fit in 2 %

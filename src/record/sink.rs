@@ -478,12 +478,12 @@ fn write_loop(
                 batch.push(out, scene, &f, opts.field)?;
                 let due = match opts.acoustics {
                     Acoustics::Off => false,
-                    // The first frame always (the run's start, and its cost measured; on the
-                    // writer, so that the last frame's, on the solver's thread, finds the code
-                    // run once), then what fits in the share.
+                    // The first frame always (the run's start beside its end; and its cost is then
+                    // measured, not guessed), then what fits in the share.
                     Acoustics::Auto => {
                         n == 0
-                            || waiting == 0 && auto_due(spent, cost, start.elapsed().as_secs_f64())
+                            || (waiting == 0
+                                && auto_due(spent, cost, start.elapsed().as_secs_f64()))
                     }
                     Acoustics::Every(k) => n % k.max(1) == 0,
                 };
