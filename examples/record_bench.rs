@@ -50,38 +50,51 @@ fn repeats() -> usize {
         .unwrap_or(5)
 }
 
+/// `struct rusage` on 64-bit Linux: user and system time (s, µs each), then 14 counters, the
+/// fifth of them the minor page faults.
+#[cfg(target_os = "linux")]
+#[repr(C)]
+struct Rusage {
+    times: [i64; 4],
+    counters: [i64; 14],
+}
+
+/// `getrusage` for this thread (1, `RUSAGE_THREAD`) or the process (0).
+#[cfg(target_os = "linux")]
+fn rusage(who: i32) -> Option<Rusage> {
+    extern "C" {
+        fn getrusage(who: i32, usage: *mut Rusage) -> i32;
+    }
+    let mut r = Rusage {
+        times: [0; 4],
+        counters: [0; 14],
+    };
+    // SAFETY: getrusage writes one `struct rusage` (the layout above on 64-bit Linux).
+    (unsafe { getrusage(who, &mut r) } == 0).then_some(r)
+}
+
 /// CPU seconds of this thread and of the whole process (`getrusage`, Linux), so the time
 /// the recording's threads used is the difference.
 #[cfg(target_os = "linux")]
 fn cpu_s() -> (f64, f64) {
-    #[repr(C)]
-    struct Timeval {
-        sec: i64,
-        usec: i64,
-    }
-    #[repr(C)]
-    struct Rusage {
-        utime: Timeval,
-        stime: Timeval,
-        rest: [i64; 14],
-    }
-    extern "C" {
-        fn getrusage(who: i32, usage: *mut Rusage) -> i32;
-    }
     let get = |who: i32| {
-        let mut r = Rusage {
-            utime: Timeval { sec: 0, usec: 0 },
-            stime: Timeval { sec: 0, usec: 0 },
-            rest: [0; 14],
-        };
-        // SAFETY: getrusage writes one `struct rusage` (the layout above on 64-bit Linux).
-        if unsafe { getrusage(who, &mut r) } != 0 {
-            return f64::NAN;
-        }
-        let t = |v: &Timeval| v.sec as f64 + v.usec as f64 * 1e-6;
-        t(&r.utime) + t(&r.stime)
+        rusage(who).map_or(f64::NAN, |r| {
+            let t = r.times.map(|v| v as f64);
+            t[0] + t[1] * 1e-6 + t[2] + t[3] * 1e-6
+        })
     };
-    (get(1), get(0)) // RUSAGE_THREAD, RUSAGE_SELF
+    (get(1), get(0))
+}
+
+/// Minor page faults of this thread so far (`getrusage`, Linux).
+#[cfg(target_os = "linux")]
+fn faults() -> i64 {
+    rusage(1).map_or(0, |r| r.counters[4])
+}
+
+#[cfg(not(target_os = "linux"))]
+fn faults() -> i64 {
+    0
 }
 
 #[cfg(not(target_os = "linux"))]
@@ -97,11 +110,15 @@ fn median(mut v: Vec<f64>) -> f64 {
 /// What one run measured (ms).
 struct Run {
     wall: f64,
-    /// Solver thread creating the recorder (checking the path, copying the model, spawning the
+    /// Solver thread creating the recorder (checking the path, sharing the model, spawning the
     /// writer).
     create: f64,
     /// Solver thread handing frames over (`Frame::from_sim` + the channel send).
     hand: f64,
+    /// Of which `Frame::from_sim`.
+    copy: f64,
+    /// Minor page faults of the solver thread from the recorder's creation to the end.
+    faults: i64,
     /// In `finish`, after the last step: what the run waits for.
     finish: f64,
     /// CPU of the solver thread and of every other thread.
@@ -133,11 +150,15 @@ fn run_from(
     }
     let mut st = sim.start_dynamic(&act, 0.0).unwrap();
     let mut hand = 0.0;
+    let mut copy = 0.0;
+    let f0 = faults();
     for _ in 0..steps() {
         sim.step(&mut st, &act, 0.005).unwrap();
         if let Some(r) = r.as_mut() {
             let th = Instant::now();
-            r.record(Frame::from_sim(sim, &act).at_time(st.t));
+            let f = Frame::from_sim(sim, &act).at_time(st.t);
+            copy += th.elapsed().as_secs_f64() * 1e3;
+            r.record(f);
             hand += th.elapsed().as_secs_f64() * 1e3;
         }
     }
@@ -152,6 +173,8 @@ fn run_from(
         wall,
         create: if rec.is_some() { create } else { 0.0 },
         hand,
+        copy,
+        faults: faults() - f0,
         finish,
         cpu_solver: (c1t - c0t) * 1e3,
         cpu_other: ((c1p - c0p) - (c1t - c0t)) * 1e3,
@@ -218,13 +241,21 @@ fn main() {
             let off = run_from(&mut sim, &rest, from, None, path);
             let on = run_from(&mut sim, &rest, from, Some(&o), path);
             println!(
-                "first: {:.2} ms without, {:.2} ms with recording ({:+.1} %), finish {:.2} ms; \
-                 CPU other threads {:.1} ms",
+                "first: {:.2} ms without, {:.2} ms with recording ({:+.1} %), create {:.3} ms, \
+                 hand-over {:.3} ms (copy {:.3}), finish {:.2} ms; CPU solver thread {:.2} → \
+                 {:.2} ms, other threads {:.1} ms; solver faults {} / {}",
                 off.wall,
                 on.wall,
                 100.0 * (on.wall / off.wall - 1.0),
+                on.create,
+                on.hand,
+                on.copy,
                 on.finish,
-                on.cpu_other - off.cpu_other
+                off.cpu_solver,
+                on.cpu_solver,
+                on.cpu_other - off.cpu_other,
+                off.faults,
+                on.faults
             );
             let _ = std::fs::remove_file(path);
             return;

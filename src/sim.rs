@@ -10,9 +10,11 @@ use crate::solve::statics::{NewtonOptions, SolveStats, StaticSolver};
 use crate::system::build::{build_system, EffectOptions};
 use crate::system::{EffectStats, System};
 use nalgebra::Vector3;
+use std::sync::Arc;
 
 pub struct Simulator {
-    pub model: Model,
+    /// Shared (read-only once built) with what views derive from it, e.g. a recording's scene.
+    pub model: Arc<Model>,
     pub system: System,
     pub statics: StaticSolver,
     pub dynamics: DynamicSolver,
@@ -33,7 +35,8 @@ pub struct Snapshot {
 }
 
 impl Simulator {
-    pub fn new(model: Model, opts: &EffectOptions) -> Simulator {
+    pub fn new(model: impl Into<Arc<Model>>, opts: &EffectOptions) -> Simulator {
+        let model = model.into();
         let system = build_system(&model, opts);
         let statics = StaticSolver::new(&system);
         let dynamics = DynamicSolver::new(&system);
@@ -79,6 +82,11 @@ impl Simulator {
 
     pub fn positions(&self) -> Vec<Vector3<f64>> {
         self.system.positions(&self.q)
+    }
+
+    /// [`Simulator::positions`] into `x`, reusing its memory.
+    pub fn positions_into(&self, x: &mut Vec<Vector3<f64>>) {
+        self.system.positions_into(&self.q, x)
     }
 
     pub fn posture(&self) -> Posture {

@@ -175,7 +175,7 @@ fn a_short_run_reads_back_with_paths_frames_and_values() {
         "the last frame's vertices are the engine's positions"
     );
     // Fibres: one strip per fibre of every unit, each labelled with its unit (static).
-    let n_fibres: usize = scene.fibres.iter().map(Vec::len).sum();
+    let n_fibres: usize = scene.fibres().iter().map(Vec::len).sum();
     let strips = rerun::LineStrips3D::descriptor_strips().component;
     for c in chunks
         .iter()
@@ -197,7 +197,7 @@ fn a_short_run_reads_back_with_paths_frames_and_values() {
         .map(|s| s.to_string())
         .collect();
     assert_eq!(fibre_labels.len(), n_fibres);
-    let ggp = scene.fibres[unit_index("GGp").unwrap()].len();
+    let ggp = scene.fibres()[unit_index("GGp").unwrap()].len();
     assert!(ggp > 0 && fibre_labels.iter().filter(|l| *l == "GGp").count() == ggp);
     // Values of known frames: the activations and distances the simulator reported.
     let d = scalars(&chunks, "/distance_cm", "iteration");
@@ -335,6 +335,41 @@ fn acoustics_follow_their_cadence_and_the_last_frame_has_them() {
     let auto = acoustic_frames(&mut sim, &rest, 6, Acoustics::Auto);
     assert_eq!(auto.first(), Some(&0), "{auto:?}");
     assert_eq!(auto.last(), Some(&5), "{auto:?}");
+}
+
+#[test]
+fn a_last_frame_without_a_tract_gets_an_acoustics_error_entry() {
+    // The last frame's area function and formants come from the solver's thread in two
+    // messages; a tract that cannot be extracted sends the first only, as an error.
+    let sim = Simulator::new(Model::default_model(1).unwrap(), &EffectOptions::default());
+    let path =
+        std::env::temp_dir().join(format!("glossa-record-notract-{}.rrd", std::process::id()));
+    let opts = RecordOptions {
+        field: Field::Displacement,
+        acoustics: Acoustics::Auto,
+        every: 1,
+    };
+    let zero = [0.0; N_UNITS];
+    let mut rec = Recorder::create(&path, &sim, &opts).unwrap();
+    rec.record(Frame::from_sim(&sim, &zero).at_time(0.0));
+    // A lip tube the table does not have: no tract.
+    let last = Frame::from_sim(&sim, &zero)
+        .at_time(0.005)
+        .with_lips(Some("no-such-vowel".into()));
+    rec.record(last);
+    assert_eq!(rec.finish().unwrap().frames, 2);
+    let (chunks, _) = read(&path);
+    let _ = std::fs::remove_file(&path);
+    assert_eq!(times(&chunks, "/world/tongue", "sim_time").len(), 2);
+    let errors = times(&chunks, "/acoustics/error", "sim_time");
+    assert_eq!(errors.len(), 1, "one error entry, at the last frame's time");
+    let f1 = scalars(&chunks, "/acoustics/formants", "sim_time");
+    assert_eq!(f1.len(), 1, "formants of the first frame only");
+    assert!(!f1.contains_key(errors.first().unwrap()));
+    assert_eq!(
+        times(&chunks, "/acoustics/area_function", "sim_time").len(),
+        1
+    );
 }
 
 #[test]

@@ -155,10 +155,17 @@ struct AcousticRows {
 
 impl AcousticRows {
     fn push(&mut self, out: &mut Out, f: &Frame, a: &FrameAcoustics) -> WriteResult<()> {
-        let (profile, hz) = match a {
-            Ok(v) => v,
-            Err(e) => return log_acoustics_error(out, f, e),
-        };
+        match a {
+            Ok((profile, hz)) => {
+                self.push_area(f, profile);
+                self.push_formants(f, hz);
+                Ok(())
+            }
+            Err(e) => log_acoustics_error(out, f, e),
+        }
+    }
+
+    fn push_area(&mut self, f: &Frame, profile: &[[f64; 2]]) {
         let x: Vec<f64> = profile.iter().map(|p| p[0]).collect();
         let y: Vec<f64> = profile.iter().map(|p| p[1]).collect();
         let mut start = 0.0;
@@ -171,15 +178,22 @@ impl AcousticRows {
         self.values.push(y.as_slice().into());
         self.abscissa.push(x.as_slice().into());
         self.rows.push(stamp(f));
+    }
+
+    fn push_formants(&mut self, f: &Frame, hz: &[f64]) {
         if !hz.is_empty() && hz.iter().all(|v| v.is_finite()) {
             self.hz_rows.push(stamp(f));
             self.hz.extend_from_slice(hz);
             self.hz_lens.push(hz.len());
         }
-        Ok(())
     }
 
     fn send(&mut self, out: &mut Out) -> WriteResult<()> {
+        self.send_area(out)?;
+        self.send_formants(out)
+    }
+
+    fn send_area(&mut self, out: &mut Out) -> WriteResult<()> {
         if self.rows.n > 0 {
             let bars = rerun::BarChart::update_fields()
                 .with_many_values(self.values.drain(..))
@@ -194,6 +208,11 @@ impl AcousticRows {
                 bars.chain(widths),
             )?;
         }
+        self.rows.clear();
+        Ok(())
+    }
+
+    fn send_formants(&mut self, out: &mut Out) -> WriteResult<()> {
         if self.hz_rows.n > 0 {
             out.send_columns(
                 "acoustics/formants",
@@ -202,7 +221,6 @@ impl AcousticRows {
                     .columns(self.hz_lens.drain(..).collect::<Vec<_>>())?,
             )?;
         }
-        self.rows.clear();
         self.hz_rows.clear();
         Ok(())
     }
@@ -305,7 +323,7 @@ impl Batch {
             hyoid: Vec::new(),
             fibre_pts: Vec::new(),
             strip_lens: scene
-                .fibres
+                .fibres()
                 .iter()
                 .flatten()
                 .map(|fb| fb.points.len())
@@ -352,7 +370,7 @@ impl Batch {
         let th = f.jaw_angle_rad;
         let (s, c) = th.sin_cos();
         let r = Matrix3::new(c, s, 0.0, -s, c, 0.0, 0.0, 0.0, 1.0);
-        let h = scene.hinge * 100.0;
+        let h = scene.hinge() * 100.0;
         let t = h - r * h;
         self.jaw_t.push([t.x as f32, t.y as f32, t.z as f32]);
         // Column-major, as rerun's Mat3x3.
@@ -360,11 +378,12 @@ impl Batch {
             .push(rerun::datatypes::Mat3x3(std::array::from_fn(|k| {
                 r[(k % 3, k / 3)] as f32
             })));
-        let hy = (f.x[scene.hyoid_com] - scene.rest[scene.hyoid_com]) * 100.0;
+        let hc = scene.model.hyoid_com;
+        let hy = (f.x[hc] - scene.rest()[hc]) * 100.0;
         self.hyoid.push([hy.x as f32, hy.y as f32, hy.z as f32]);
         // Fibres: one strip per fibre (the unit names are static labels), coloured and
         // thickened by its unit's activation when that changed.
-        for fb in scene.fibres.iter().flatten() {
+        for fb in scene.fibres().iter().flatten() {
             for p in &fb.points {
                 push_cm(&mut self.fibre_pts, &p.position(&f.x));
             }
@@ -373,7 +392,7 @@ impl Batch {
         if self.last_act != Some(act) {
             self.last_act = Some(act);
             self.style_rows.push(st);
-            for (u, fs) in scene.fibres.iter().enumerate() {
+            for (u, fs) in scene.fibres().iter().enumerate() {
                 let a = f.activations[u];
                 let ar = if a.is_finite() {
                     a.clamp(0.0, 1.0)
@@ -450,6 +469,24 @@ impl Batch {
     /// Send the buffered area functions and formants now (after the last frame's).
     pub fn send_acoustics(&mut self, out: &mut Out) -> WriteResult<()> {
         self.acoustics.send(out)
+    }
+
+    /// Send `f`'s area function (cm from the glottis, cm²) now, with the area functions
+    /// buffered: the last frame's, while its formants are still being computed.
+    pub fn send_area_function(
+        &mut self,
+        out: &mut Out,
+        f: &Frame,
+        profile: &[[f64; 2]],
+    ) -> WriteResult<()> {
+        self.acoustics.push_area(f, profile);
+        self.acoustics.send_area(out)
+    }
+
+    /// Send `f`'s F1–F4 (Hz) now, with the formants buffered.
+    pub fn send_formants(&mut self, out: &mut Out, f: &Frame, hz: &[f64]) -> WriteResult<()> {
+        self.acoustics.push_formants(f, hz);
+        self.acoustics.send_formants(out)
     }
 
     /// Send everything buffered and forget the fibres' shown style (at the end of the recording

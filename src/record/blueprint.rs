@@ -53,11 +53,13 @@ pub fn warm_up() {
     static STARTED: OnceLock<()> = OnceLock::new();
     STARTED.get_or_init(|| {
         // Also the Ctrl-C handler's thread, which the first recording of a process otherwise
-        // starts (0.06–0.17 ms on the solver's thread, once 1.3 ms; timed).
+        // starts (0.06–0.17 ms on the solver's thread, once 1.3 ms; timed), and the frames'
+        // position buffers, touched once here rather than by the solver's copies.
         super::sink::install_signal_handler();
         let _ = std::thread::Builder::new()
             .name("glossa-record-layout".into())
             .spawn(|| {
+                super::pool::fill();
                 if let Ok(msgs) = messages() {
                     // Only time is lost if it fails: the recording then encodes the layout.
                     let _ = super::file::write_layout_ahead(msgs);

@@ -351,7 +351,7 @@ impl Out {
     /// stream footer that locates it, as `Encoder::finish` writes them, then the buffer.
     pub fn finish(&mut self) -> WriteResult<()> {
         let mut footer = std::mem::take(&mut self.closed);
-        if let Some(m) = self.manifest.take() {
+        if let Some(m) = self.manifest.as_mut() {
             footer_part(m.finish(self.store.clone())?, &mut footer)?;
         }
         // Header, footer and stream footer written in turn, not copied into one buffer first:
@@ -369,6 +369,8 @@ impl Out {
         self.file.write_all(&footer)?;
         self.file.write_all(&stream_footer)?;
         self.file.flush()?;
+        // Freed with `Out`, after the run has its answer (as the manifest's parts).
+        self.closed = footer;
         Ok(())
     }
 }

@@ -4,11 +4,10 @@
 use super::file::{Out, WriteResult};
 use crate::acoustics::area3d::Extractor;
 use crate::acoustics::LipTable;
-use crate::fem::hex8::Hex8Ref;
+use crate::model::Model;
 use crate::muscle::effect::Fibre;
 use crate::muscle::units::{N_UNITS, UNIT_NAMES};
 use crate::sim::Simulator;
-use crate::speaker::anatomy::Speaker;
 use crate::speaker::mesh::TriSurface;
 use nalgebra::Vector3;
 use std::sync::Arc;
@@ -22,76 +21,36 @@ pub fn cm(x: &Vector3<f64>) -> [f32; 3] {
     ]
 }
 
-/// Static data of one model, owned by the writer thread.
+/// Static data of one model, owned by the writer thread: the model itself, shared with the
+/// `Simulator` (so that starting a recording copies nothing: the plain clones took 0.25–0.3 ms
+/// of the solver's thread at level 1), and what the writer derives from it.
 pub struct Scene {
-    pub rest: Vec<Vector3<f64>>,
-    pub n_nodes: usize,
-    pub elements: Arc<Vec<Hex8Ref>>,
+    pub model: Arc<Model>,
     /// Surface nodes (mesh node indices) and the surface triangles in indices into that list.
     pub surface_nodes: Vec<usize>,
     pub triangles: Vec<[u32; 3]>,
     /// Per surface node, the unit whose fibres pass nearest at rest (None: no unit has fibres);
     /// empty in a recording that does not colour by activation.
     pub nearest_unit: Vec<Option<usize>>,
-    pub fibres: Vec<Vec<Fibre>>,
-    pub wall: TriSurface,
-    pub jaw: TriSurface,
-    pub hinge: Vector3<f64>,
-    pub hyoid_com: usize,
     pub hyoid_half: [f64; 3],
-    pub speaker: Speaker,
     pub extractor: Extractor,
     pub lips: Option<LipTable>,
-}
-
-/// What a recording needs of the model, copied on the solver's thread when it starts: plain
-/// clones only (`Recorder::create` as a whole takes 0.27–0.34 ms at level 1); the surface, the
-/// area-function extractor and the lip table are derived from it on the writer thread
-/// ([`Scene::build`]; 0.3–0.7 ms with the copies when both ran on the solver's thread).
-pub struct ModelCopy {
-    mesh: crate::speaker::mesh::HexMesh,
-    rest: Vec<Vector3<f64>>,
-    n_nodes: usize,
-    elements: Arc<Vec<Hex8Ref>>,
-    fibres: Vec<Vec<Fibre>>,
-    wall: TriSurface,
-    jaw: TriSurface,
-    hinge: Vector3<f64>,
-    hyoid_com: usize,
-    speaker: Speaker,
-}
-
-impl ModelCopy {
-    pub fn of(sim: &Simulator) -> ModelCopy {
-        let m = &sim.model;
-        ModelCopy {
-            mesh: m.mesh.clone(),
-            rest: m.points.rest.clone(),
-            n_nodes: m.n_nodes,
-            elements: m.elements.clone(),
-            fibres: m.units.clone(),
-            wall: m.wall.clone(),
-            jaw: m.jaw_surface.clone(),
-            hinge: m.points.hinge.centre,
-            hyoid_com: m.hyoid_com,
-            speaker: m.speaker.clone(),
-        }
-    }
 }
 
 impl Scene {
     /// The whole scene, nearest units included (what tests compare a recording with).
     pub fn from_sim(sim: &Simulator) -> Scene {
-        let mut s = Scene::build(ModelCopy::of(sim));
+        let mut s = Scene::build(sim.model.clone());
         s.find_nearest_units();
         s
     }
 
-    /// Everything but `nearest_unit` (left empty), derived on the writer thread from the copy
-    /// the solver's thread made; the writer then calls [`Scene::find_nearest_units`] for the
+    /// Everything but `nearest_unit` (left empty), derived on the writer thread from the model
+    /// the solver's thread shares; the writer then calls [`Scene::find_nearest_units`] for the
     /// activation field (a search over every fibre point per surface node, ≈ 5 M instructions
     /// at level 1).
-    pub fn build(m: ModelCopy) -> Scene {
+    pub fn build(model: Arc<Model>) -> Scene {
+        let m = &*model;
         let quads = m.mesh.boundary_quads();
         let mut index = vec![u32::MAX; m.n_nodes];
         let mut surface_nodes = Vec::new();
@@ -116,31 +75,38 @@ impl Scene {
         let a = (v / 10.0).cbrt();
         Scene {
             extractor: Extractor::from_mesh(&m.mesh),
-            rest: m.rest,
-            n_nodes: m.n_nodes,
-            elements: m.elements,
             surface_nodes,
             triangles,
             nearest_unit: Vec::new(),
-            fibres: m.fibres,
-            wall: m.wall,
-            jaw: m.jaw,
-            hinge: m.hinge,
-            hyoid_com: m.hyoid_com,
             hyoid_half: [a, 0.5 * a, 2.5 * a],
-            speaker: m.speaker,
             lips: LipTable::builtin().ok(),
+            model,
         }
+    }
+
+    /// Every point's rest position (m): mesh nodes first, then body points.
+    pub fn rest(&self) -> &[Vector3<f64>] {
+        &self.model.points.rest
+    }
+
+    /// Fibres of each control unit.
+    pub fn fibres(&self) -> &[Vec<Fibre>] {
+        &self.model.units
+    }
+
+    /// The jaw's hinge axis centre (m).
+    pub fn hinge(&self) -> Vector3<f64> {
+        self.model.points.hinge.centre
     }
 
     /// Per surface node the unit whose fibres pass nearest at rest.
     pub(super) fn find_nearest_units(&mut self) {
-        self.nearest_unit = nearest_units(&self.surface_nodes, &self.rest, &self.fibres);
+        self.nearest_unit = nearest_units(&self.surface_nodes, self.rest(), self.fibres());
     }
 
     /// The schematic hyoid box at rest, in cm (8 corners, 12 triangles).
     pub fn hyoid_box(&self) -> (Vec<[f32; 3]>, Vec<[u32; 3]>) {
-        let c = cm(&self.rest[self.hyoid_com]);
+        let c = cm(&self.rest()[self.model.hyoid_com]);
         let h = self.hyoid_half.map(|v| v as f32);
         let corners = (0..8)
             .map(|k| {
@@ -204,8 +170,11 @@ pub fn log_static(out: &mut Out, scene: &Scene) -> WriteResult<()> {
     // Right-handed Y-up view (rerun has no left-handed frames): x (anterior) to the right, y up,
     // z (the speaker's left) toward the viewer, i.e. the midsagittal plane seen from the left.
     out.log_static("world", &rerun::ViewCoordinates::RIGHT_HAND_Y_UP())?;
-    out.log_static("world/wall", &mesh(&scene.wall, [200, 170, 150]))?;
-    out.log_static("world/jaw/mesh", &mesh(&scene.jaw, [235, 235, 210]))?;
+    out.log_static("world/wall", &mesh(&scene.model.wall, [200, 170, 150]))?;
+    out.log_static(
+        "world/jaw/mesh",
+        &mesh(&scene.model.jaw_surface, [235, 235, 210]),
+    )?;
     let (v, t) = scene.hyoid_box();
     out.log_static(
         "world/hyoid/mesh",
@@ -245,7 +214,7 @@ pub fn log_static(out: &mut Out, scene: &Scene) -> WriteResult<()> {
         &rerun::LineStrips3D::update_fields()
             .with_labels(
                 scene
-                    .fibres
+                    .fibres()
                     .iter()
                     .enumerate()
                     .flat_map(|(u, fs)| fs.iter().map(move |_| UNIT_NAMES[u])),
@@ -253,6 +222,7 @@ pub fn log_static(out: &mut Out, scene: &Scene) -> WriteResult<()> {
             .with_show_labels(false),
     )?;
     let outline: Vec<[f32; 3]> = scene
+        .model
         .speaker
         .tongue
         .surface

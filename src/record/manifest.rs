@@ -41,7 +41,9 @@ pub struct Manifest {
     generation: u64,
     /// The parts as they would be after chunks expected at the end ([`Manifest::speculate`]).
     speculation: Option<Box<Speculation>>,
-    /// How many times the sorbet schema's parts were made here (not taken from a speculation).
+    /// The batch [`Manifest::finish`] encoded: freed with the manifest, not while the run waits.
+    encoded: Option<RecordBatch>,
+    /// How many times the sorbet schema's parts were made, here or for a speculation (not taken).
     #[cfg(test)]
     made: usize,
 }
@@ -348,7 +350,19 @@ impl Manifest {
                 .map_err(|e| ArrowError::ExternalError(Box::new(e)))?;
             m.append(c, &batch, Span { start: 0, len: 0 }, 0)?;
         }
+        // Chunks that bring no new column (the first frame had its acoustics too) leave the
+        // parts as they are: taken, not made again (≈ 4.4 M instructions, callgrind).
+        if m.sorbet == self.sorbet {
+            m.sorbet_made.clone_from(&self.sorbet_made);
+        }
+        if m.rows.layout_key() == self.rows.layout_key() {
+            m.layout_made.clone_from(&self.layout_made);
+        }
         m.prepare()?;
+        #[cfg(test)]
+        {
+            self.made += m.made;
+        }
         let (Some(sorbet_made), Some(layout_made)) = (m.sorbet_made, m.layout_made) else {
             unreachable!("prepared just above");
         };
@@ -364,19 +378,24 @@ impl Manifest {
 
     /// The store's manifest as the footer carries it (`RrdManifest`, what `ToTransport` makes
     /// of rerun's `RawRrdManifest`), its rows an uncompressed Arrow IPC stream like the
-    /// chunks'.
+    /// chunks'. Once: it takes the rows. What it leaves (the schemas, the speculation, the
+    /// encoded batch) is freed when the manifest drops — after the file is complete, where the
+    /// writer drops it: freeing them here took ≈ 0.1 ms of the run's wait at its end (timed).
     pub fn finish(
-        mut self,
+        &mut self,
         store: rerun::external::re_log_types::StoreId,
     ) -> Result<re_protos::log_msg::v1alpha1::RrdManifest, ArrowError> {
         self.prepare()?;
-        let (Some(sorbet), Some((schema, mut ipc))) = (self.sorbet_made, self.layout_made) else {
+        let (Some(sorbet), Some((schema, mut ipc))) =
+            (self.sorbet_made.take(), self.layout_made.take())
+        else {
             unreachable!("prepared just above");
         };
-        let num_rows = self.rows.ids.len();
+        let rows = std::mem::take(&mut self.rows);
+        let num_rows = rows.ids.len();
         let batch = RecordBatch::try_new_with_options(
             schema,
-            self.rows.into_columns(),
+            rows.into_columns(),
             &RecordBatchOptions::new().with_row_count(Some(num_rows)),
         )?;
         // The batch after the schema message made before, then the end-of-stream marker: what
@@ -393,6 +412,7 @@ impl Manifest {
         }
         write_message(&mut ipc, message, &options)?;
         ipc.extend_from_slice(&[0xff, 0xff, 0xff, 0xff, 0, 0, 0, 0]);
+        self.encoded = Some(batch);
         Ok(re_protos::log_msg::v1alpha1::RrdManifest {
             store_id: Some(store.into()),
             sorbet_schema_sha256: Some(sorbet.sha256.to_vec().into()),
@@ -658,6 +678,32 @@ mod tests {
         };
         assert_eq!(ours.sorbet_schema_sha256, theirs.sorbet_schema_sha256);
         assert_eq!(ours.data, theirs.data);
+    }
+
+    /// A speculation whose chunks bring no new column takes the parts already made.
+    #[test]
+    fn a_speculation_on_known_columns_makes_nothing() {
+        let cs = chunks();
+        let mut m = Manifest::default();
+        for c in &cs {
+            m.append(
+                c,
+                &c.to_chunk_batch().unwrap(),
+                Span { start: 0, len: 1 },
+                1,
+            )
+            .unwrap();
+        }
+        m.prepare().unwrap();
+        let made = m.made;
+        m.speculate(&cs[..1]).unwrap();
+        assert_eq!(m.made, made, "taken");
+        let s = m.speculation.as_ref().unwrap();
+        assert_eq!(s.sorbet_made.sha256, m.sorbet_made.as_ref().unwrap().sha256);
+        assert_eq!(s.layout_made.1, m.layout_made.as_ref().unwrap().1);
+        m.speculation = None;
+        m.speculate(&[one_more()]).unwrap();
+        assert_eq!(m.made, made + 1, "a new column: made");
     }
 
     fn one_more() -> Chunk {

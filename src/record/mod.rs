@@ -14,6 +14,7 @@ mod columns;
 mod file;
 pub mod geometry;
 mod manifest;
+mod pool;
 pub mod replay;
 pub mod sink;
 pub mod state;
@@ -154,9 +155,11 @@ pub struct Frame {
 impl Frame {
     /// The simulator's current state under `act`, through its public API only.
     /// (The posture from the same positions: `Simulator::posture` would compute them again,
-    /// half of this copy's cost on the solver thread.)
+    /// half of this copy's cost on the solver thread. The positions go into a buffer of
+    /// [`pool`], which they return to when the frame drops.)
     pub fn from_sim(sim: &Simulator, act: &[f64; N_UNITS]) -> Frame {
-        let x = sim.positions();
+        let mut x = pool::take();
+        sim.positions_into(&mut x);
         Frame {
             time_s: None,
             iteration: None,
@@ -189,6 +192,13 @@ impl Frame {
     pub fn with_lips(mut self, lips: Option<String>) -> Frame {
         self.lips = lips;
         self
+    }
+}
+
+impl Drop for Frame {
+    /// The positions' memory back to [`pool`], for a later frame.
+    fn drop(&mut self) {
+        pool::give(std::mem::take(&mut self.x));
     }
 }
 

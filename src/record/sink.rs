@@ -4,8 +4,8 @@
 //! (status 130), so a Ctrl-C leaves a complete, valid file.
 use super::batch::Batch;
 use super::file::{Out, WriteResult};
-use super::geometry::{log_static, ModelCopy, Scene};
-use super::state::{acoustics, FrameAcoustics};
+use super::geometry::{log_static, Scene};
+use super::state::{acoustics, log_acoustics_error, tract, tract_formants, FrameAcoustics};
 use super::{blueprint, Acoustics, Field, Frame, RecordOptions};
 use crate::error::{GlossaError, Result};
 use crate::sim::Simulator;
@@ -34,12 +34,16 @@ enum Msg {
     Finish,
     /// The end (`Recorder::finish`), with the last frame when the recorder held it back;
     /// `follow`: its area function and formants come from the solver's thread, as
-    /// [`Msg::Acoustics`], while the writer sends its partial batches.
+    /// [`Msg::AreaFunction`] then [`Msg::Formants`], while the writer sends its partial batches.
     Close {
         last: Option<Box<Frame>>,
         follow: bool,
     },
-    Acoustics(Box<FrameAcoustics>),
+    /// The last frame's area function (cm from the glottis, cm²), or why its tract could not be
+    /// extracted (then no formants follow).
+    AreaFunction(std::result::Result<Vec<[f64; 2]>, String>),
+    /// The last frame's F1–F4 (Hz), or why they could not be computed.
+    Formants(std::result::Result<Vec<f64>, String>),
 }
 
 /// The latest frame, held back by a recorder with acoustics until the next one comes, so that
@@ -186,7 +190,8 @@ pub struct Recorder {
 impl Recorder {
     /// Check that the file can be written (creating its folder) and start the writer, which
     /// creates the file, then writes the blueprint and the static scene first. The solver's
-    /// thread only copies the model (0.27–0.34 ms): replacing a previous recording (truncating
+    /// thread only opens the file and shares the model (0.19–0.21 ms, most of it creating the
+    /// file and spawning the thread): replacing a previous recording (truncating
     /// one of a few MB took 2.4–3.2 ms on this VM, 15–20 fast steps), writing the stream's start
     /// and deriving the scene (0.3–0.7 ms) happen on the writer while the simulation runs.
     pub fn create(path: &Path, sim: &Simulator, opts: &RecordOptions) -> Result<Recorder> {
@@ -203,7 +208,7 @@ impl Recorder {
             .open(path)
             .map_err(|e| GlossaError::Invalid(format!("{name}: cannot record: {e}")))?;
         let start = Instant::now();
-        let model = ModelCopy::of(sim);
+        let model = sim.model.clone();
         let (tx, rx) = channel();
         let (scene_tx, scene_rx) = sync_channel(1);
         let done = Arc::new(Done::default());
@@ -335,11 +340,13 @@ impl Recorder {
             h.thread().unpark();
         }
         if let Some(f) = copy {
-            let a = match self.scene.recv() {
-                Ok(scene) => last_acoustics(&scene, &f),
-                Err(_) => Err("the recording ended before its scene was made".into()),
-            };
-            let _ = self.tx.send(Msg::Acoustics(Box::new(a)));
+            match self.scene.recv() {
+                Ok(scene) => send_last_acoustics(&scene, &f, &self.tx),
+                Err(_) => {
+                    let e = "the recording ended before its scene was made";
+                    let _ = self.tx.send(Msg::AreaFunction(Err(e.into())));
+                }
+            }
         }
         let name = self.path.display().to_string();
         let Some(writer) = self.handle.take() else {
@@ -376,7 +383,38 @@ impl Recorder {
 /// it), also if the extraction panics — then an acoustics error entry in the file.
 fn last_acoustics(scene: &Scene, f: &Frame) -> FrameAcoustics {
     std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| acoustics(scene, f)))
-        .unwrap_or_else(|_| Err("the acoustics of the last frame panicked".into()))
+        .unwrap_or_else(|_| Err(LAST_PANICKED.into()))
+}
+
+const LAST_PANICKED: &str = "the acoustics of the last frame panicked";
+
+/// [`last_acoustics`] in two messages, from the solver's thread: the area function as soon as
+/// it is extracted, so that the writer sends its chunk (≈ 0.2 ms, timed) while the formants are
+/// computed (≈ 0.2 ms), then the formants.
+fn send_last_acoustics(scene: &Scene, f: &Frame, tx: &Sender<Msg>) {
+    use std::panic::{catch_unwind, AssertUnwindSafe};
+    let af = catch_unwind(AssertUnwindSafe(|| tract(scene, f)))
+        .unwrap_or_else(|_| Err(LAST_PANICKED.into()));
+    match af {
+        Err(e) => {
+            let _ = tx.send(Msg::AreaFunction(Err(e)));
+        }
+        Ok(af) => {
+            let _ = tx.send(Msg::AreaFunction(Ok(af.profile_cm())));
+            let hz = catch_unwind(AssertUnwindSafe(|| tract_formants(&af)))
+                .map_err(|_| LAST_PANICKED.to_string());
+            let _ = tx.send(Msg::Formants(hz));
+        }
+    }
+}
+
+/// The next message `pick` takes, skipping others (None once the channel has closed).
+fn wait_for<T>(rx: &Receiver<Msg>, pick: impl Fn(Msg) -> Option<T>) -> Option<T> {
+    loop {
+        if let Some(t) = pick(rx.recv().ok()?) {
+            return Some(t);
+        }
+    }
 }
 
 impl Drop for Recorder {
@@ -514,38 +552,50 @@ fn write_loop(
                 close = Some(followed);
                 break;
             }
-            Msg::Acoustics(_) => {}
+            Msg::AreaFunction(_) | Msg::Formants(_) => {}
         }
     }
     // The partial batches and the ends of held runs, then the last frame's area function and
-    // formants: after `Close` from the solver's thread, which computed them beside the partial
-    // batches (the run waits for the longer, ≈ 0.6–0.8 ms against 0.4–0.9 ms at level 1 in a
-    // process's first recording, not for their sum); after Ctrl-C here.
+    // formants: after `Close` from the solver's thread, which computes them beside the partial
+    // batches and sends the area function first (timed in a process's first recording at level
+    // 1, from the close: partial batches done 0.3–0.5 ms, area function 0.38–0.41, its chunk
+    // sent by 0.54–0.75, formants 0.59–0.64, file complete 0.78–0.95); after Ctrl-C here.
     batch.finish(out)?;
-    let last = match close {
+    match close {
         Some(Some(f)) => {
             // What is buffered goes to the file while the acoustics are computed (up to 64 kB,
             // of the ≈ 0.2 MB the end writes with the footer).
             out.flush()?;
-            // Until the solver's thread sends them (or has gone: then without).
-            loop {
-                match rx.recv() {
-                    Ok(Msg::Acoustics(a)) => break Some((f, *a)),
-                    Ok(_) => continue,
-                    Err(_) => break None,
+            // As the solver's thread sends them (or has gone: then without).
+            let area = wait_for(rx, |m| match m {
+                Msg::AreaFunction(a) => Some(a),
+                _ => None,
+            });
+            match area {
+                Some(Ok(profile)) => {
+                    batch.send_area_function(out, &f, &profile)?;
+                    let hz = wait_for(rx, |m| match m {
+                        Msg::Formants(hz) => Some(hz),
+                        _ => None,
+                    });
+                    match hz {
+                        Some(Ok(hz)) => batch.send_formants(out, &f, &hz)?,
+                        Some(Err(e)) => log_acoustics_error(out, &f, &e)?,
+                        None => {}
+                    }
                 }
+                Some(Err(e)) => log_acoustics_error(out, &f, &e)?,
+                None => {}
             }
         }
         // Had them, or needs none.
-        Some(None) => None,
-        None => bare.map(|f| {
-            let a = last_acoustics(scene, &f);
-            (f, a)
-        }),
-    };
-    if let Some((f, a)) = last {
-        batch.push_acoustics(out, &f, &a)?;
-        batch.send_acoustics(out)?;
+        Some(None) => {}
+        None => {
+            if let Some(f) = bare {
+                batch.push_acoustics(out, &f, &last_acoustics(scene, &f))?;
+                batch.send_acoustics(out)?;
+            }
+        }
     }
     Ok(n)
 }

@@ -4,7 +4,7 @@ use super::file::{Out, WriteResult};
 use super::geometry::Scene;
 use super::{Field, Frame, ITERATION_TIMELINE, TIME_TIMELINE};
 use crate::acoustics::area3d::{neutral_lips, Walls};
-use crate::acoustics::{formants, TractOptions, LIP_SECTION_CM};
+use crate::acoustics::{formants, AreaFunction, TractOptions, LIP_SECTION_CM};
 use nalgebra::{Matrix3, Vector3};
 use rerun::time::{TimeCell, TimePoint};
 use rerun::Color;
@@ -58,9 +58,9 @@ pub fn equivalent_strain(f: &Matrix3<f64>) -> f64 {
 
 /// Per mesh node the mean over its elements of the element's Gauss-point mean strain.
 pub fn node_strain(scene: &Scene, x: &[Vector3<f64>]) -> Vec<f64> {
-    let mut sum = vec![0.0; scene.n_nodes];
-    let mut count = vec![0u32; scene.n_nodes];
-    for e in scene.elements.iter() {
+    let mut sum = vec![0.0; scene.model.n_nodes];
+    let mut count = vec![0u32; scene.model.n_nodes];
+    for e in scene.model.elements.iter() {
         let xe: [Vector3<f64>; 8] = std::array::from_fn(|a| x[e.nodes[a]]);
         let s = (0..8)
             .map(|g| equivalent_strain(&e.deformation_gradient(&xe, g)))
@@ -103,7 +103,7 @@ pub fn surface_colours(scene: &Scene, f: &Frame, field: Field, out: &mut Vec<u32
             scene
                 .surface_nodes
                 .iter()
-                .map(|&n| packed((f.x[n] - scene.rest[n]).norm() * 100.0 / DISPLACEMENT_TOP_CM)),
+                .map(|&n| packed((f.x[n] - scene.rest()[n]).norm() * 100.0 / DISPLACEMENT_TOP_CM)),
         ),
         Field::Strain => {
             let s = node_strain(scene, &f.x);
@@ -153,6 +153,12 @@ pub type FrameAcoustics = std::result::Result<(Vec<[f64; 2]>, Vec<f64>), String>
 /// The expensive part (≈ 6.3 M instructions at level 1), which touches no file: it may run on
 /// another thread while the writer sends chunks.
 pub fn acoustics(scene: &Scene, f: &Frame) -> FrameAcoustics {
+    tract(scene, f).map(|af| (af.profile_cm(), tract_formants(&af)))
+}
+
+/// The frame's area function, lip tube included (≈ 2/3 of [`acoustics`]' cost), or why its
+/// tract could not be extracted.
+pub fn tract(scene: &Scene, f: &Frame) -> std::result::Result<AreaFunction, String> {
     (|| -> crate::error::Result<_> {
         let table = scene.lips.as_ref().ok_or_else(|| {
             crate::error::GlossaError::Invalid("built-in lip table unavailable".into())
@@ -161,19 +167,23 @@ pub fn acoustics(scene: &Scene, f: &Frame) -> FrameAcoustics {
             None | Some("neutral") => neutral_lips(table)?,
             Some(v) => table.get(v)?,
         };
-        let walls = Walls::from_speaker(&scene.speaker, f.jaw_angle_rad);
-        let af = scene
+        let walls = Walls::from_speaker(&scene.model.speaker, f.jaw_angle_rad);
+        scene
             .extractor
             .extract(&walls, &f.x)?
             .area_function()?
-            .with_lips(&tube, LIP_SECTION_CM)?;
-        let fm = formants(&af, &TractOptions::default());
-        Ok((
-            af.profile_cm(),
-            fm.iter().take(4).map(|f| f.freq_hz).collect(),
-        ))
+            .with_lips(&tube, LIP_SECTION_CM)
     })()
     .map_err(|e| e.to_string())
+}
+
+/// F1–F4 (Hz) of a tract (≈ 1/3 of [`acoustics`]' cost).
+pub fn tract_formants(af: &AreaFunction) -> Vec<f64> {
+    formants(af, &TractOptions::default())
+        .iter()
+        .take(4)
+        .map(|f| f.freq_hz)
+        .collect()
 }
 
 /// A frame whose tract could not be extracted: a warning text entry at its times, not fatal.

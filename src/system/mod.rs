@@ -112,6 +112,11 @@ impl System {
         x
     }
 
+    /// [`System::positions`] into `x` (resized), reusing its memory.
+    pub fn positions_into(&self, q: &[f64], x: &mut Vec<Vector3<f64>>) {
+        self.points.positions(q, x);
+    }
+
     /// Evaluate every effect at (q, activations, time).
     pub fn evaluate(
         &mut self,
