@@ -22,8 +22,9 @@ pub fn cm(x: &Vector3<f64>) -> [f32; 3] {
 }
 
 /// Static data of one model, owned by the writer thread: the model itself, shared with the
-/// `Simulator` (so that starting a recording copies nothing: the plain clones took 0.25–0.3 ms
-/// of the solver's thread at level 1), and what the writer derives from it.
+/// `Simulator` (so that starting a recording copies nothing: the plain clones were ≈ 0.09 ms of
+/// `Recorder::create`'s 0.27 ms on the solver's thread at level 1), and what the writer derives
+/// from it.
 pub struct Scene {
     pub model: Arc<Model>,
     /// Surface nodes (mesh node indices) and the surface triangles in indices into that list.

@@ -2,7 +2,7 @@
 //! positions back once it has converted them, and [`super::warm_up`] fills the pool with
 //! buffers already touched, so that the solver's thread, copying a state per step, does not
 //! fault in fresh pages (≈ 190 minor faults in a process's first recording of 1 s of fast
-//! speech, ≈ 0.4 ms on this VM: most of the copies' time; measured with `record_bench first`).
+//! speech, 28 with the pool; the copies 0.59 → 0.27–0.30 ms per 200 frames, `record_bench first`).
 use nalgebra::Vector3;
 use std::sync::Mutex;
 
