@@ -40,18 +40,16 @@ pub(super) fn give(mut v: Vec<Vector3<f64>>) {
 /// Put [`FILL`] buffers, every page written once, into the pool (≈ 1.2 MB; on `warm_up`'s
 /// thread, beside the model's loading).
 pub(super) fn fill() {
+    // Made before the lock is taken: frames may take buffers meanwhile.
     let fresh: Vec<Vec<Vector3<f64>>> = (0..FILL)
         .map(|_| vec![Vector3::zeros(); FILL_POINTS])
         .collect();
     let mut p = pool();
-    for v in fresh {
-        if p.len() >= KEEP {
-            break;
-        }
-        let mut v = v;
+    let room = KEEP.saturating_sub(p.len());
+    p.extend(fresh.into_iter().take(room).map(|mut v| {
         v.clear();
-        p.push(v);
-    }
+        v
+    }));
 }
 
 #[cfg(test)]

@@ -190,7 +190,7 @@ pub struct Recorder {
 impl Recorder {
     /// Check that the file can be written (creating its folder) and start the writer, which
     /// creates the file, then writes the blueprint and the static scene first. The solver's
-    /// thread only opens the file and shares the model (0.19–0.21 ms, most of it creating the
+    /// thread only opens the file and shares the model (0.16–0.22 ms, most of it creating the
     /// file and spawning the thread): replacing a previous recording (truncating
     /// one of a few MB took 2.4–3.2 ms on this VM, 15–20 fast steps), writing the stream's start
     /// and deriving the scene (0.3–0.7 ms) happen on the writer while the simulation runs.

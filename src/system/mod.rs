@@ -108,7 +108,7 @@ impl System {
     /// Positions of all points at q.
     pub fn positions(&self, q: &[f64]) -> Vec<Vector3<f64>> {
         let mut x = Vec::new();
-        self.points.positions(q, &mut x);
+        self.positions_into(q, &mut x);
         x
     }
 
