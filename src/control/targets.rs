@@ -8,6 +8,9 @@ use std::path::{Path, PathBuf};
 /// The vowels shipped in `data/targets/`.
 pub const VOWELS: [&str; 5] = ["a", "i", "u", "e", "o"];
 
+/// The shipped consonant targets (closures): /t/, the blade sealed on the alveolar ridge.
+pub const CONSONANTS: [&str; 1] = ["t"];
+
 /// Parse a target CSV. One optional header line (a first line whose fields are not numbers),
 /// blank lines and `#` comments are skipped; every other line must be exactly two finite
 /// numbers. Errors name `file:line`, so a bad row is found at once.
@@ -88,14 +91,14 @@ pub fn targets_dir() -> PathBuf {
 
 /// `a|i|u|e|o` → the shipped vowel target; anything else is a CSV path.
 pub fn load_target(spec: &str) -> Result<Posture> {
-    let path = if VOWELS.contains(&spec) {
+    let path = if VOWELS.contains(&spec) || CONSONANTS.contains(&spec) {
         targets_dir().join(format!("{spec}.csv"))
     } else {
         PathBuf::from(spec)
     };
     let text = std::fs::read_to_string(&path).map_err(|e| {
         GlossaError::Invalid(format!(
-            "target {}: {e} (give a 12-row x_cm,y_cm CSV or one of a i u e o)",
+            "target {}: {e} (give a 12-row x_cm,y_cm CSV or one of a i u e o t)",
             path.display()
         ))
     })?;

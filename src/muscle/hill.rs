@@ -28,10 +28,10 @@ pub const SIGMA_PEAK: f64 = 0.174_260_01;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Deserialize, serde::Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum ActiveScale {
-    /// σ_act / σ_peak: a = 1 at the optimal length gives F_max.
-    Peak,
-    /// Eq. 2.7 as printed: a = 1 gives at most 0.174 F_max (the default speaker's).
+    /// σ_act / σ_peak: a = 1 at the optimal length gives F_max (the default).
     #[default]
+    Peak,
+    /// Eq. 2.7 as printed: a = 1 gives at most 0.174 F_max.
     Thesis,
 }
 
@@ -65,10 +65,10 @@ pub fn sigma_poly(e: f64) -> (f64, f64) {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Deserialize, serde::Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum ShorteningLimb {
-    /// Eq. 2.7 continued to its zero at ε = [`EPS_ZERO`].
-    Extended,
-    /// The thesis's cut-off at ε = −0.185 (tapered over [`TAPER`]; the default speaker's).
+    /// Eq. 2.7 continued to its zero at ε = [`EPS_ZERO`] (the default).
     #[default]
+    Extended,
+    /// The thesis's cut-off at ε = −0.185 (tapered over [`TAPER`]).
     Thesis,
 }
 

@@ -29,12 +29,12 @@ pub struct Speaker {
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MuscleLawSpec {
-    /// What F_max means in Eq. 2.8: `peak` (a = 1 gives F_max at the optimal length)
-    /// or `thesis` (Eq. 2.7 as printed, at most 0.174 F_max; default).
+    /// What F_max means in Eq. 2.8: `peak` (a = 1 gives F_max at the optimal length, default)
+    /// or `thesis` (Eq. 2.7 as printed, at most 0.174 F_max).
     #[serde(default)]
     pub active: crate::muscle::hill::ActiveScale,
     /// Where active force ends on the shortening side: `extended` (Eq. 2.7 continued to its
-    /// zero at ε = −0.272) or `thesis` (cut off at ε = −0.185; default).
+    /// zero at ε = −0.272, default) or `thesis` (cut off at ε = −0.185).
     #[serde(default)]
     pub shortening: crate::muscle::hill::ShorteningLimb,
 }

@@ -8,14 +8,15 @@ use crate::muscle::units::{parse_activations, N_UNITS};
 use crate::sim::Simulator;
 
 /// The generating activation patterns of the shipped vowel targets (`data/targets/README.md`:
-/// /e/, /o/ thesis Table 5.2 converted to activations, /a i u/ refined by a formant search), so
-/// the formants compared are those of vowel-like tracts.
+/// /a e i/ inverted from Fant's 1960 tracts, /o/ from Story et al.'s 1996 MRI /o/, a ≤ 0.7; /u/
+/// the thesis-derived pattern on the peak force scale), so the formants compared are those of
+/// vowel-like tracts.
 pub const VOWEL_PATTERNS: [(&str, &str); 5] = [
-    ("a", "GGa=0.0257,GGm=0.8301,HG=1.0,SG=0.4122,IL=0.4399,Va=0.2965,Vm=0.4349,Ta=0.4494,Tm=0.3,Tp=0.2,GH=0.0154,JO=0.3908"),
-    ("i", "GGp=1.0,SLa=0.1518,SLp=0.0173,IL=0.0338,Vm=0.1488,Vp=0.0011,Ta=0.3508,Tm=0.3148,Tp=0.0522,GH=1.0,MH=0.8186,JO=0.1818,JC=0.3196"),
-    ("u", "GGa=0.0249,SG=0.7893,SLa=0.2958,Vm=0.0270,Vp=0.7058,Tm=0.3703,GH=0.1170,MH=0.1747,JO=0.1805,JC=0.3250"),
-    ("e", "GGp=0.2950,IL=0.5149,Tm=0.2999"),
-    ("o", "GGm=0.2439,HG=0.4812,SG=1.0000,SLp=0.0449,Tm=0.6145,Tp=0.5487"),
+    ("a", "GGa=0.7000,GGm=0.6370,GGp=0.2885,HG=0.3841,SG=0.0098,SLa=0.0870,IL=0.0375,Va=0.2652,Vm=0.3410,Ta=0.3423,Tm=0.2726,Tp=0.3350,GH=0.0712,MH=0.0113,JO=0.6385"),
+    ("i", "GGm=0.1765,GGp=0.7000,SG=0.1730,SLa=0.7000,SLp=0.5684,IL=0.6949,Vm=0.1295,Vp=0.6487,Tm=0.0452,Tp=0.3566,GH=0.7000,MH=0.0502,JO=0.0001,JC=0.0669"),
+    ("u", "GGa=0.0043,SG=0.1375,SLa=0.0515,Vm=0.0047,Vp=0.1230,Tm=0.0645,GH=0.0204,MH=0.0304,JO=0.0315,JC=0.0566"),
+    ("e", "GGa=0.0416,GGm=0.6921,GGp=0.7000,SG=0.3293,SLa=0.6944,SLp=0.6883,IL=0.6775,Vp=0.7000,GH=0.6853,JC=0.0174"),
+    ("o", "GGa=0.0790,HG=0.0046,SG=0.6941,SLa=0.0086,IL=0.1727,Va=0.5983,Vp=0.7000,Ta=0.3502,Tm=0.4000,Tp=0.7000,MH=0.7000,JO=0.3300,JC=0.0589"),
 ];
 
 /// The activation pattern of vowel `v` (one of a i u e o).

@@ -239,9 +239,10 @@ fn cli_option_parsers() {
 fn jaw_perturbation_at_the_stop_and_held_by_muscle() {
     let pm = model();
     let jc = unit_index("JC").unwrap();
-    let spec = "GGp=0.3,MH=0.2,JC=0.5";
-    let a = parse_activations(spec).unwrap();
-    let target = held_out_posture(spec);
+    // On the thesis's force scale (as `common::act`): the loads the stop accounting was set for.
+    let spec = crate::common::act_arg(&[("GGp", 0.3), ("MH", 0.2), ("JC", 0.5)]);
+    let a = parse_activations(&spec).unwrap();
+    let target = held_out_posture(&spec);
     let f = nalgebra::Vector3::new(0.0, -5.0, 0.0);
     let zero = [0.0; N_UNITS];
     let with_force = |a: &[f64; N_UNITS]| {
