@@ -107,8 +107,34 @@ fn pattern(a: &[f64; N_UNITS]) -> String {
         .join(",")
 }
 
+/// `-- settle`: the settled equilibrium of every shipped pattern, written as its target.
+fn settle_shipped() {
+    let dir = std::env::var("OUT")
+        .map(PathBuf::from)
+        .unwrap_or_else(|_| root().join("target/derived-targets"));
+    std::fs::create_dir_all(&dir).unwrap();
+    let shipped = glossa::study::formants::VOWEL_PATTERNS
+        .iter()
+        .chain(glossa::control::targets::CONSONANT_PATTERNS.iter());
+    for (name, p) in shipped {
+        let mut sim = simulator();
+        let zero = [0.0; N_UNITS];
+        glossa::control::settle(&mut sim, &zero, &zero).unwrap();
+        let posture =
+            glossa::control::settle(&mut sim, &zero, &parse_activations(p).unwrap()).unwrap();
+        let mut csv = String::from("x_cm,y_cm\n");
+        for q in &posture.0 {
+            csv.push_str(&format!("{:.5},{:.5}\n", q[0], q[1]));
+        }
+        std::fs::write(dir.join(format!("{name}.csv")), csv).unwrap();
+    }
+}
+
 fn main() {
     let mode = std::env::args().nth(1).unwrap_or_else(|| "derive".into());
+    if mode == "settle" {
+        return settle_shipped();
+    }
     let set = if mode == "check" {
         check_set()
     } else {

@@ -11,6 +11,12 @@ pub const VOWELS: [&str; 5] = ["a", "i", "u", "e", "o"];
 /// The shipped consonant targets (closures): /t/, the blade sealed on the alveolar ridge.
 pub const CONSONANTS: [&str; 1] = ["t"];
 
+/// The activation patterns of the consonant targets (data/targets/README.md).
+pub const CONSONANT_PATTERNS: [(&str, &str); 1] = [(
+    "t",
+    "GGa=0.0825,GGp=0.3704,HG=0.7000,SLa=0.2625,IL=0.0334,Ta=0.2624,Tm=0.7000,Tp=0.3375,GH=0.3125,MH=0.7000,JC=0.6721",
+)];
+
 /// Parse a target CSV. One optional header line (a first line whose fields are not numbers),
 /// blank lines and `#` comments are skipped; every other line must be exactly two finite
 /// numbers. Errors name `file:line`, so a bad row is found at once.
