@@ -195,7 +195,7 @@ pub fn vowels_reached(ctx: &mut Context) -> Result<Section> {
     );
     md += "\n";
     md += &figure("fig5_2.svg", "Fig. 5.2: vowels reached");
-    md += "\nDifference: ours are closer because our targets are postures of this model (derived from the thesis's Table 5.2 patterns, data/targets/README.md; no MRI of this speaker exists), so they are reachable exactly, while the thesis's were MRI postures of a real speaker; the loop stops as soon as D < 0.05 cm.\n";
+    md += "\nDifference: ours are closer because our targets are postures of this model (equilibria of patterns found by inverting measured tracts, data/targets/README.md; no MRI of this speaker exists), so they are reachable exactly, while the thesis's were MRI postures of a real speaker; the loop stops as soon as D < 0.05 cm.\n";
     Ok(section(md, &["fig5_2.svg"], numbers))
 }
 
@@ -295,7 +295,7 @@ pub fn formant_table(ctx: &mut Context) -> Result<Section> {
         num(pct(err_ours), 1),
         num(pct(err_thesis), 1)
     );
-    md += "\nDifference: our targets are model postures derived from the thesis's activation patterns, not the MRI speaker's tract, and our speaker is drawn from published dimensions, so the acoustic match depends on the vowel targets (being refined by the acoustics work), not on the controller.\n";
+    md += "\nDifference: our targets are postures of this model whose tracts best match measured ones (Fant 1960 /a e i/, Story et al. 1996 /o/; /u/ from a formant search, data/targets/README.md), not the thesis's MRI speaker, and our speaker is drawn from published dimensions, so the acoustic match depends on the vowel targets, not on the controller.\n";
     numbers.push(("mean_f12_deviation_pct".into(), pct(err_ours)));
     Ok(section(md, &[], numbers))
 }
