@@ -92,11 +92,20 @@ pub fn bench_level(speaker: &Speaker, level: u32) -> Result<Value> {
     // The fast path starts on a passive step matrix cached per start state and dt: a fresh
     // simulator's first run factors it (cold), every later run from rest reuses it.
     sim.dynamics.clear_start_cache();
-    let mut time = |opts, runs| time_dynamics(&mut sim, &rest, &a, opts, &target, runs);
-    let dyn_cold = time(StepOptions::semi_implicit(), 1)?;
-    let fast = time(StepOptions::semi_implicit(), 5)?;
-    let track = time(StepOptions::semi_implicit_tracking(), 1)?;
-    let exact = time(StepOptions::default(), 1)?;
+    // A scheme that fails on this mesh is reported (`dynamic_errors`, null figures), as for the
+    // ArtiSynth tongue, instead of discarding the other measurements.
+    let mut errors = serde_json::Map::new();
+    let mut time = |name: &str, opts, runs| {
+        time_dynamics(&mut sim, &rest, &a, opts, &target, runs)
+            .map_err(|e| errors.insert(name.into(), e.to_string().into()))
+            .ok()
+    };
+    let dyn_cold = time("semi_implicit_cold", StepOptions::semi_implicit(), 1);
+    let fast = time("semi_implicit", StepOptions::semi_implicit(), 5);
+    let track = time("tracking", StepOptions::semi_implicit_tracking(), 1);
+    let exact = time("exact_newton", StepOptions::default(), 1);
+    let f =
+        |t: &Option<DynTiming>, pick: fn(&DynTiming) -> Value| t.as_ref().map_or(Value::Null, pick);
     Ok(json!({
         "level": level,
         "elements": n_el,
@@ -107,16 +116,17 @@ pub fn bench_level(speaker: &Speaker, level: u32) -> Result<Value> {
         "static_rest_cache": "the first solve from rest caches the factorised rest tangent (zero activation); the others start from it",
         "static_cold": {"equilibrium_ms": stats(cold.ms), "newton_iterations": stats(cold.iterations), "factorizations_per_solve": cold.factorizations},
         "dynamic_scheme": "semi-implicit (trapezoidal, 1 Newton iteration, reused factorisation)",
-        "dynamic_factorizations": fast.factorizations,
-        "dynamic_step_ms": {"median": fast.median, "max": fast.max, "first": fast.first},
-        "realtime_factor_dt5ms": fast.realtime,
-        "realtime_factor_dt5ms_steady": fast.realtime_steady,
-        "realtime_factor_dt5ms_runs": {"runs": fast.runs, "min": fast.realtime_min, "max": fast.realtime_max},
-        "dynamic_end_to_static_cm": fast.end_cm,
+        "dynamic_factorizations": f(&fast, |t| t.factorizations.into()),
+        "dynamic_step_ms": f(&fast, |t| json!({"median": t.median, "max": t.max, "first": t.first})),
+        "realtime_factor_dt5ms": f(&fast, |t| t.realtime.into()),
+        "realtime_factor_dt5ms_steady": f(&fast, |t| t.realtime_steady.into()),
+        "realtime_factor_dt5ms_runs": f(&fast, |t| json!({"runs": t.runs, "min": t.realtime_min, "max": t.realtime_max})),
+        "dynamic_end_to_static_cm": f(&fast, |t| t.end_cm.into()),
         "dynamic_start_cache": "runs from the rest state reuse its factorised passive step matrix (cached per start state, time and dt); `dynamic_cold` is a fresh simulator's first run, which factors it",
-        "dynamic_cold": {"step_ms": {"median": dyn_cold.median, "first": dyn_cold.first}, "realtime_factor_dt5ms": dyn_cold.realtime, "end_to_static_cm": dyn_cold.end_cm},
-        "dynamic_tracking": {"step_ms": {"median": track.median, "max": track.max, "first": track.first}, "realtime_factor_dt5ms": track.realtime, "realtime_factor_dt5ms_steady": track.realtime_steady, "end_to_static_cm": track.end_cm, "factorizations": track.factorizations},
-        "dynamic_exact_newton": {"step_ms": {"median": exact.median, "max": exact.max}, "realtime_factor_dt5ms": exact.realtime, "end_to_static_cm": exact.end_cm},
+        "dynamic_cold": f(&dyn_cold, |c| json!({"step_ms": {"median": c.median, "first": c.first}, "realtime_factor_dt5ms": c.realtime, "end_to_static_cm": c.end_cm})),
+        "dynamic_tracking": f(&track, |t| json!({"step_ms": {"median": t.median, "max": t.max, "first": t.first}, "realtime_factor_dt5ms": t.realtime, "realtime_factor_dt5ms_steady": t.realtime_steady, "end_to_static_cm": t.end_cm, "factorizations": t.factorizations})),
+        "dynamic_exact_newton": f(&exact, |t| json!({"step_ms": {"median": t.median, "max": t.max}, "realtime_factor_dt5ms": t.realtime, "end_to_static_cm": t.end_cm})),
+        "dynamic_errors": errors,
     }))
 }
 
@@ -367,6 +377,15 @@ pub fn run(args: &BenchArgs) -> Result<()> {
                     t["factorizations"]
                 );
             }
+            for errs in [&l["dynamic_errors"], &l["dynamic_error"]] {
+                match errs {
+                    Value::Object(m) => m
+                        .iter()
+                        .for_each(|(k, e)| println!("  {k} failed: {}", e.as_str().unwrap_or(""))),
+                    Value::String(e) => println!("  dynamics failed: {e}"),
+                    _ => {}
+                }
+            }
         }
     }
     Ok(())
@@ -422,6 +441,21 @@ pub fn markdown(out: &Value) -> String {
             f(&l["dynamic_exact_newton"]["realtime_factor_dt5ms"], 2),
             f(&l["dynamic_end_to_static_cm"], 4),
         );
+    }
+    // "—" in a row: that scheme failed on that mesh; say how.
+    let levels = out["levels"].as_array().into_iter().flatten();
+    for l in levels.chain(out["artisynth"].as_object().map(|_| &out["artisynth"])) {
+        let name = l["level"]
+            .as_u64()
+            .map_or("ArtiSynth tongue".into(), |n| format!("level {n}"));
+        if let Value::Object(m) = &l["dynamic_errors"] {
+            for (k, e) in m {
+                md += &format!("\n{name}, {k}: {}\n", e.as_str().unwrap_or(""));
+            }
+        }
+        if let Some(e) = l["dynamic_error"].as_str() {
+            md += &format!("\n{name}, semi-implicit: {e}\n");
+        }
     }
     if let Some(rows) = out["effects"].as_array() {
         md += "\nWhat each effect costs: the /i/-like closure, static from rest, level 1.\n\n\
