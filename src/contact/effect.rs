@@ -1,6 +1,8 @@
 //! Unilateral tongue–wall contact (thesis Eq. 2.3, 2.6: forces only while in contact, never
-//! adhesive) by a stiff one-sided penalty E = ½ k d² on each penetrating surface node. The
-//! surface is fixed to the skull or rides on the jaw, which then receives the reaction torque.
+//! adhesive) by a one-sided penalty E = ½ k d² on each penetrating surface node: stiff for bone
+//! and teeth, or a node's share of a soft-tissue layer (a Winkler foundation, k = E A / t) for
+//! the velum. The surface is fixed to the skull or rides on the jaw, which then receives the
+//! reaction torque.
 use super::surface::ContactSurface;
 use crate::effect::{Effect, EvalCtx, EvalError};
 use crate::system::assembly::{Assembly, PatternBuilder, SlotRef};
@@ -20,13 +22,44 @@ pub enum Carrier {
     },
 }
 
+/// A stretch of a fixed wall that is soft tissue (the velum behind the hard palate): nodes whose
+/// x lies behind `x_soft` meet their own stiffness `k` (a Winkler layer), nodes in front of
+/// `x_rigid` the wall's, with a smoothstep between so that force and energy stay continuous.
+#[derive(Debug, Clone)]
+pub struct SoftRegion {
+    /// Where the blend starts (m, the wall's frame); x ≥ x_rigid is rigid.
+    pub x_rigid: f64,
+    /// Where it ends (m, < x_rigid); x ≤ x_soft is soft.
+    pub x_soft: f64,
+    /// Each node's stiffness on the soft stretch (N/m).
+    pub k: Vec<f64>,
+}
+
+impl SoftRegion {
+    /// The weight of the soft stiffness at x and its first two derivatives.
+    fn weight(&self, x: f64) -> (f64, f64, f64) {
+        let span = self.x_rigid - self.x_soft;
+        let t = ((self.x_rigid - x) / span).clamp(0.0, 1.0);
+        if t <= 0.0 || t >= 1.0 {
+            return (t, 0.0, 0.0);
+        }
+        let w = t * t * (3.0 - 2.0 * t);
+        // dt/dx = −1/span.
+        let dw = -6.0 * t * (1.0 - t) / span;
+        let ddw = (6.0 - 12.0 * t) / (span * span);
+        (w, dw, ddw)
+    }
+}
+
 pub struct ContactEffect {
     pub label: String,
     pub nodes: Vec<usize>,
     pub surface: ContactSurface,
     pub carrier: Carrier,
-    /// Penalty stiffness per node (N/m).
-    pub stiffness: f64,
+    /// Penalty stiffness of each node of `nodes` (N/m).
+    pub stiffness: Vec<f64>,
+    /// A soft stretch of a fixed wall, if any.
+    pub soft: Option<SoftRegion>,
     slots: Vec<SlotRef>,
     anchor_slots: Vec<SlotRef>,
     jaw_slot: usize,
@@ -45,14 +78,20 @@ impl ContactEffect {
         nodes: Vec<usize>,
         surface: ContactSurface,
         carrier: Carrier,
-        stiffness: f64,
+        stiffness: Vec<f64>,
     ) -> Self {
+        assert_eq!(
+            stiffness.len(),
+            nodes.len(),
+            "one stiffness per contact node"
+        );
         ContactEffect {
             label: label.into(),
             nodes,
             surface,
             carrier,
             stiffness,
+            soft: None,
             slots: Vec::new(),
             anchor_slots: Vec::new(),
             jaw_slot: 0,
@@ -95,7 +134,6 @@ impl Effect for ContactEffect {
         }))
     }
     fn evaluate(&mut self, ctx: &EvalCtx, asm: &mut Assembly) -> Result<(), EvalError> {
-        let k = self.stiffness;
         self.active = 0;
         self.max_penetration = 0.0;
         self.total_force = Vector3::zeros();
@@ -104,6 +142,7 @@ impl Effect for ContactEffect {
             Carrier::Fixed => 0.0,
         };
         for (i, &n) in self.nodes.iter().enumerate() {
+            let k = self.stiffness[i];
             let x = ctx.x[n];
             // Into the surface's rest frame.
             let y = match self.carrier {
@@ -128,14 +167,30 @@ impl Effect for ContactEffect {
                     (r * hit.grad, r * hit.hess * r.transpose())
                 }
             };
-            let f = -k * hit.d * gx;
+            // E = ½ k(x) d²; on a soft stretch k varies with the node's x (fixed walls only).
+            let (k, dk, ddk) = match &self.soft {
+                Some(sr) if matches!(self.carrier, Carrier::Fixed) => {
+                    let (w, dw, ddw) = sr.weight(y.x);
+                    let diff = sr.k[i] - k;
+                    (k + diff * w, diff * dw, diff * ddw)
+                }
+                _ => (k, 0.0, 0.0),
+            };
+            let ex = Vector3::x();
+            let d = hit.d;
+            let f = -k * d * gx - 0.5 * d * d * dk * ex;
             asm.add_force(n, f);
-            asm.energy += 0.5 * k * hit.d * hit.d;
+            asm.energy += 0.5 * k * d * d;
             self.active += 1;
-            self.max_penetration = self.max_penetration.max(-hit.d);
+            self.max_penetration = self.max_penetration.max(-d);
             self.total_force += f;
             if asm.want_stiffness {
-                asm.add_block(self.slots[i], &(k * (gx * gx.transpose() + hx * hit.d)));
+                let mut b = k * (gx * gx.transpose() + hx * d);
+                if dk != 0.0 || ddk != 0.0 {
+                    b += d * dk * (gx * ex.transpose() + ex * gx.transpose())
+                        + 0.5 * d * d * ddk * ex * ex.transpose();
+                }
+                asm.add_block(self.slots[i], &b);
             }
             if let Carrier::Jaw { hinge, dof, anchor } = self.carrier {
                 // d(x, θ) = d_y(y), y = h + R(−θ)(x − h): ∂y/∂θ = ẑ × (y − h) = w.

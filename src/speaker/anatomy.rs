@@ -116,6 +116,41 @@ pub struct ContactSpec {
     pub lower_teeth: Vec<[f64; 2]>,
     pub jaw_lingual: Vec<[f64; 2]>,
     pub pharynx: Vec<[f64; 2]>,
+    /// How the velum, the stretch of `palate` behind the posterior nasal spine, meets the
+    /// tongue (none: rigid, as the hard palate).
+    #[serde(default)]
+    pub velum: Option<VelumSpec>,
+}
+
+/// The velum (soft palate): rigid, or a soft-tissue layer on a rigid backing — a tongue node
+/// pressing into it by d meets the pressure (E / t) d over its share of the tongue surface (a
+/// Winkler foundation; with the velopharyngeal port closed in oral speech the raised velum is
+/// held between the tongue and the posterior pharyngeal wall).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VelumSpec {
+    /// `rigid`: as the hard palate (the contact stiffness); `soft`: the layer below.
+    #[serde(default)]
+    pub layer: VelumLayer,
+    /// Where the velum begins: the x of the posterior nasal spine (cm).
+    pub pns_x: f64,
+    /// Length over which the stiffness blends from the hard palate's to the layer's (cm).
+    pub blend: f64,
+    /// Young's modulus of the velum (Pa).
+    pub modulus: f64,
+    /// Thickness of the layer (cm).
+    pub thickness: f64,
+}
+
+/// How the velum meets the tongue.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum VelumLayer {
+    /// As rigid as the hard palate (the contact stiffness per node).
+    #[default]
+    Rigid,
+    /// A soft layer of `modulus` and `thickness` on a rigid backing (a Winkler foundation).
+    Soft,
 }
 
 #[derive(Debug, Clone, Deserialize)]

@@ -4,7 +4,7 @@ use crate::body::forces::{GravityEffect, PointForceEffect};
 use crate::body::hyoid::HyoidSuspensionEffect;
 use crate::body::jaw::JawHingeEffect;
 use crate::contact::boundary_nodes;
-use crate::contact::effect::{Carrier, ContactEffect};
+use crate::contact::effect::{Carrier, ContactEffect, SoftRegion};
 use crate::contact::surface::ContactSurface;
 use crate::effect::Effect;
 use crate::fem::corotated::CorotatedLinear;
@@ -13,6 +13,7 @@ use crate::fem::tissue::TissueEffect;
 use crate::model::Model;
 use crate::muscle::effect::MuscleUnitEffect;
 use crate::muscle::units::{N_UNITS, UNIT_NAMES};
+use crate::speaker::anatomy::VelumLayer;
 use crate::system::points::PointKind;
 use nalgebra::{Vector2, Vector3};
 use std::sync::Arc;
@@ -192,6 +193,22 @@ pub fn build_system(model: &Model, opt: &EffectOptions) -> System {
     System::new(model.points.clone(), effects, &extra, alpha, beta)
 }
 
+/// Each node's share of the tongue's outer surface at rest (m²): a quarter of every boundary
+/// face it belongs to (the face split into two triangles).
+fn surface_node_areas(mesh: &crate::speaker::mesh::HexMesh) -> Vec<f64> {
+    let mut area = vec![0.0; mesh.nodes.len()];
+    for q in mesh.boundary_quads() {
+        let x = q.map(|n| mesh.nodes[n]);
+        let a = 0.5
+            * ((x[1] - x[0]).cross(&(x[2] - x[0])).norm()
+                + (x[2] - x[0]).cross(&(x[3] - x[0])).norm());
+        for n in q {
+            area[n] += 0.25 * a;
+        }
+    }
+    area
+}
+
 /// The contact effects of one pair: tongue surface nodes that are free to move (not riding on the
 /// jaw) against each rigid surface of the pair.
 pub fn contact_effects(model: &Model, pair: ContactPair) -> Vec<ContactEffect> {
@@ -221,17 +238,29 @@ pub fn contact_effects(model: &Model, pair: ContactPair) -> Vec<ContactEffect> {
                 nodes.clone(),
                 surface,
                 carrier,
-                c.stiffness,
+                vec![c.stiffness; nodes.len()],
             ));
         }
     };
     match pair {
-        ContactPair::TonguePalate => add(
-            "tongue-palate",
-            &c.palate,
-            c.palate_vault,
-            Some(Carrier::Fixed),
-        ),
+        ContactPair::TonguePalate => {
+            add(
+                "tongue-palate",
+                &c.palate,
+                c.palate_vault,
+                Some(Carrier::Fixed),
+            );
+            if let Some(v) = c.velum.as_ref().filter(|v| v.layer == VelumLayer::Soft) {
+                let winkler = v.modulus / (v.thickness * 0.01);
+                let area = surface_node_areas(&model.mesh);
+                let palate = out.last_mut().expect("the palate effect");
+                palate.soft = Some(SoftRegion {
+                    x_rigid: v.pns_x * 0.01,
+                    x_soft: (v.pns_x - v.blend) * 0.01,
+                    k: nodes.iter().map(|&n| winkler * area[n]).collect(),
+                });
+            }
+        }
         ContactPair::TongueTeeth => {
             add(
                 "tongue-teeth (upper)",

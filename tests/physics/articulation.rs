@@ -10,7 +10,7 @@ use glossa::model::Model;
 use glossa::muscle::hill::{ActiveScale, ShorteningLimb};
 use glossa::muscle::units::parse_activations;
 use glossa::sim::Simulator;
-use glossa::speaker::anatomy::Speaker;
+use glossa::speaker::anatomy::{Speaker, VelumLayer};
 use glossa::system::build::{ContactPair, EffectOptions};
 
 fn with_contact(sp: Speaker) -> Simulator {
@@ -303,10 +303,18 @@ fn run_checked(
                 .map(|(v, m)| 0.5 * m * v * v)
                 .sum();
         assert!(kinetic < 1.0, "kinetic energy {kinetic} J at t = {}", st.t);
-        for r in sim.effect_stats().iter().filter_map(|e| e.readout.as_ref()) {
-            if let Some(p) = r.get("max_penetration_mm").and_then(|p| p.as_f64()) {
-                assert!(p < 0.1, "penetration {p} mm at t = {}", st.t);
-            }
+        for e in sim.effect_stats() {
+            let Some(p) = e.readout.as_ref().and_then(|r| r.get("max_penetration_mm")) else {
+                continue;
+            };
+            // A soft velum yields by design; it must not be pushed through its own thickness.
+            let limit = if e.name.contains("palate") && soft_velum(&sim.model.speaker) {
+                5.0
+            } else {
+                0.1
+            };
+            let p = p.as_f64().unwrap();
+            assert!(p < limit, "{}: penetration {p} mm at t = {}", e.name, st.t);
         }
         let tract = ext.extract_sim(sim).unwrap();
         let cs = constrictions(&tract, &lm);
@@ -344,6 +352,63 @@ fn velar_closure_held_and_released_at_5_ms() {
     let end = *velar.last().unwrap();
     eprintln!("velar section: held {held:.3} cm², 0.2 s after release {end:.3} cm²");
     assert!(held <= 0.05, "{held}");
+    assert!(end > 1.0, "{end}");
+}
+
+fn soft_velum(sp: &Speaker) -> bool {
+    sp.contact
+        .velum
+        .as_ref()
+        .is_some_and(|v| v.layer == VelumLayer::Soft)
+}
+
+/// The default speaker with the velum as a soft layer (`[contact.velum] layer = "soft"`).
+fn with_soft_velum() -> Simulator {
+    let mut sp = Speaker::default_speaker();
+    sp.contact.velum.as_mut().expect("a velum").layer = VelumLayer::Soft;
+    with_contact(sp)
+}
+
+/// A /k/ pattern found by a random search over all units (a ≤ 0.7) on the soft velum.
+const VELAR_SEAL: &str = "HG=0.70,SG=0.70,SLa=0.70,SLp=0.08,IL=0.07,Vm=0.39,Vp=0.70,Ta=0.70,Tm=0.70,Tp=0.70,GH=0.05,MH=0.70,JC=0.64";
+
+/// /k/: on a soft velum (in vivo soft-palate modulus, Cheng et al. 2011) the dorsum closes the
+/// velar section over two sections of the area function, pressing the velum in by under 5 mm;
+/// on the rigid velum the same pattern leaves a channel, as the convex dorsum meets a convex
+/// wall along a line.
+#[test]
+fn velar_closure_on_the_soft_velum() {
+    let mut soft = with_soft_velum();
+    let k = Shape::of(&mut soft, VELAR_SEAL);
+    let c = k.at(Place::Velar);
+    assert!(c.min_area_cm2 < 0.01 && c.closed_cm >= 0.4, "{c:?}");
+    let pressed = soft
+        .effect_stats()
+        .iter()
+        .filter_map(|e| e.readout.as_ref()?.get("max_penetration_mm")?.as_f64())
+        .fold(0.0, f64::max);
+    assert!(pressed > 0.5 && pressed < 5.0, "{pressed} mm");
+    let rigid = Shape::of(&mut articulating(), VELAR_SEAL);
+    assert!(rigid.at(Place::Velar).min_area_cm2 > 0.1);
+}
+
+/// The /k/ closure made dynamically on the soft velum at dt = 5 ms, held and released: closed
+/// through the last 0.1 s of the hold, as the static equilibrium is, and open after.
+#[test]
+fn velar_closure_on_the_soft_velum_held_and_released_at_5_ms() {
+    let mut sim = with_soft_velum();
+    let on = parse_activations(VELAR_SEAL).unwrap();
+    let velar = run_checked(&mut sim, 0.005, 0.5, &|t| {
+        if t <= 0.3 {
+            on
+        } else {
+            [0.0; 18]
+        }
+    });
+    let held = velar[40..60].iter().cloned().fold(0.0, f64::max);
+    let end = *velar.last().unwrap();
+    eprintln!("soft velum: held {held:.4} cm², 0.2 s after release {end:.3} cm²");
+    assert!(held < 0.01, "{held}");
     assert!(end > 1.0, "{end}");
 }
 

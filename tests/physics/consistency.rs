@@ -30,6 +30,63 @@ fn tangent_matches_finite_differences_with_contact() {
         in_contact > 5,
         "the test state must have contacts ({in_contact})"
     );
+    check_tangent(&mut s, &a);
+}
+
+/// The same on the soft velum (its stiffness blends along x behind the posterior nasal spine):
+/// at a velar closure, tangent and forces are the exact derivatives of the energy.
+#[test]
+fn tangent_and_forces_match_finite_differences_on_the_soft_velum() {
+    let mut sp = glossa::speaker::anatomy::Speaker::default_speaker();
+    sp.contact.velum.as_mut().unwrap().layer = glossa::speaker::anatomy::VelumLayer::Soft;
+    let opts = EffectOptions {
+        contact: ContactPair::ALL.to_vec(),
+        ..Default::default()
+    };
+    let mut s = Simulator::new(Model::build(sp, 1).unwrap(), &opts);
+    let a = glossa::muscle::units::parse_activations("SG=0.7,Tm=0.7,Tp=0.7,MH=0.7,HG=0.5").unwrap();
+    s.equilibrate(&a, 0.0).unwrap();
+    let palate = s
+        .effect_stats()
+        .iter()
+        .find(|e| e.name.contains("palate"))
+        .and_then(|e| e.readout.clone())
+        .unwrap();
+    let pressed = palate["max_penetration_mm"].as_f64().unwrap();
+    assert!(
+        pressed > 0.5,
+        "the dorsum must press into the velum ({pressed} mm)"
+    );
+    // Forces are −∂E/∂q: central differences of the energy along random directions.
+    let q0 = s.q.clone();
+    let sys = &mut s.system;
+    let mut ev = sys.new_eval();
+    sys.evaluate(&q0, &a, 0.0, false, &mut ev).unwrap();
+    let h = 1e-7;
+    for trial in 0..3 {
+        let v: Vec<f64> = (0..q0.len())
+            .map(|i| (((i * 7919 + trial * 104729) % 1000) as f64 / 1000.0) - 0.5)
+            .collect();
+        let energy = |sys: &mut glossa::system::System, sign: f64| {
+            let q: Vec<f64> = q0.iter().zip(&v).map(|(q, d)| q + sign * h * d).collect();
+            let mut e = sys.new_eval();
+            sys.evaluate(&q, &a, 0.0, false, &mut e).unwrap();
+            e.energy
+        };
+        let fd = (energy(sys, 1.0) - energy(sys, -1.0)) / (2.0 * h);
+        let fv: f64 = ev.force.iter().zip(&v).map(|(f, d)| f * d).sum();
+        assert!(
+            (fd + fv).abs() < 1e-5 * fv.abs().max(1e-3),
+            "trial {trial}: dE {fd} vs −F·v {}",
+            -fv
+        );
+    }
+    check_tangent(&mut s, &a);
+}
+
+/// K v against central differences of the forces along random directions.
+fn check_tangent(s: &mut Simulator, a: &[f64; 18]) {
+    let a = *a;
     let q0 = s.q.clone();
     let n = q0.len();
     let sys = &mut s.system;
