@@ -277,14 +277,14 @@ fn articulating_with(opts: EffectOptions) -> Simulator {
 }
 
 /// Steps `pattern(t)` from rest at dt for `duration`, asserting every step converges with a
-/// finite state, bounded kinetic energy and contact penetration under 0.1 mm; returns the
-/// narrowest velar section at each step.
+/// finite state, bounded kinetic energy and contact penetration under 0.1 mm (a soft velum
+/// under 5 mm); returns the narrowest velar section at each step.
 fn run_checked(
     sim: &mut Simulator,
     dt: f64,
     duration: f64,
     pattern: &dyn Fn(f64) -> [f64; 18],
-) -> Vec<f64> {
+) -> Vec<glossa::acoustics::area3d::places::Constriction> {
     let zero = [0.0; 18];
     sim.q = sim.rest_q();
     sim.equilibrate(&zero, 0.0).unwrap();
@@ -318,12 +318,7 @@ fn run_checked(
         }
         let tract = ext.extract_sim(sim).unwrap();
         let cs = constrictions(&tract, &lm);
-        velar.push(
-            cs.iter()
-                .find(|c| c.place == Place::Velar)
-                .unwrap()
-                .min_area_cm2,
-        );
+        velar.push(cs.into_iter().find(|c| c.place == Place::Velar).unwrap());
     }
     velar
 }
@@ -332,14 +327,11 @@ fn run_checked(
 const VELAR_CLOSURE: &str =
     "HG=0.2,SG=0.65,SLa=0.1,IL=0.05,Vp=0.2,Ta=0.05,Tm=0.7,Tp=0.05,MH=0.15,JO=0.15";
 
-/// A velar closure made, held and released at dt = 5 ms, dynamically: the dorsum reaches the
-/// velum (≤ 0.05 cm²) while the pattern is on and the tract reopens after it is off.
+/// A velar closure made, held and released at dt = 5 ms on the rigid velum, dynamically: the
+/// dorsum reaches the velum (≤ 0.05 cm²) while the pattern is on and the tract reopens after.
 #[test]
 fn velar_closure_held_and_released_at_5_ms() {
-    let mut sim = articulating_with(EffectOptions {
-        contact: ContactPair::ALL.to_vec(),
-        ..Default::default()
-    });
+    let mut sim = with_velum(VelumLayer::Rigid);
     let on = parse_activations(VELAR_CLOSURE).unwrap();
     let velar = run_checked(&mut sim, 0.005, 0.4, &|t| {
         if t <= 0.2 {
@@ -348,8 +340,11 @@ fn velar_closure_held_and_released_at_5_ms() {
             [0.0; 18]
         }
     });
-    let held = velar[20..40].iter().cloned().fold(f64::MAX, f64::min);
-    let end = *velar.last().unwrap();
+    let held = velar[20..40]
+        .iter()
+        .map(|c| c.min_area_cm2)
+        .fold(f64::MAX, f64::min);
+    let end = velar.last().unwrap().min_area_cm2;
     eprintln!("velar section: held {held:.3} cm², 0.2 s after release {end:.3} cm²");
     assert!(held <= 0.05, "{held}");
     assert!(end > 1.0, "{end}");
@@ -362,18 +357,22 @@ fn soft_velum(sp: &Speaker) -> bool {
         .is_some_and(|v| v.layer == VelumLayer::Soft)
 }
 
-/// The default speaker with the velum as a soft layer (`[contact.velum] layer = "soft"`).
-fn with_soft_velum() -> Simulator {
+/// The default speaker with its velum rigid or soft (`[contact.velum] layer`).
+fn with_velum(layer: VelumLayer) -> Simulator {
     let mut sp = Speaker::default_speaker();
-    sp.contact.velum.as_mut().expect("a velum").layer = VelumLayer::Soft;
+    sp.contact.velum.as_mut().expect("a velum").layer = layer;
     with_contact(sp)
 }
 
-/// A /k/ pattern found by a random search over all units (a ≤ 0.7) on the soft velum.
-const VELAR_SEAL: &str = "HG=0.70,SG=0.70,SLa=0.70,SLp=0.08,IL=0.07,Vm=0.39,Vp=0.70,Ta=0.70,Tm=0.70,Tp=0.70,GH=0.05,MH=0.70,JC=0.64";
+fn with_soft_velum() -> Simulator {
+    with_velum(VelumLayer::Soft)
+}
 
-/// /k/: on a soft velum (in vivo soft-palate modulus, Cheng et al. 2011) the dorsum closes the
-/// velar section over two sections of the area function, pressing the velum in by under 5 mm;
+/// A /k/ pattern found by a random search over all units (a ≤ 0.7) on the soft velum.
+const VELAR_SEAL: &str = "HG=0.2246,SG=0.7000,SLa=0.6428,SLp=0.3020,IL=0.0760,Vm=0.6243,Vp=0.2762,Ta=0.6177,Tm=0.7000,Tp=0.7000,MH=0.7000,JC=0.5633";
+
+/// /k/: on a soft velum (in vivo soft-palate modulus, Cheng et al. 2011) the dorsum seals the
+/// velar section over more than 0.5 cm, and nowhere else, pressing the velum in by under 5 mm;
 /// on the rigid velum the same pattern leaves a channel, as the convex dorsum meets a convex
 /// wall along a line.
 #[test]
@@ -381,19 +380,24 @@ fn velar_closure_on_the_soft_velum() {
     let mut soft = with_soft_velum();
     let k = Shape::of(&mut soft, VELAR_SEAL);
     let c = k.at(Place::Velar);
-    assert!(c.min_area_cm2 < 0.01 && c.closed_cm >= 0.4, "{c:?}");
+    assert!(c.min_area_cm2 < 0.01 && c.closed_cm >= 0.5, "{c:?}");
+    assert!(
+        (k.closed_cm() - c.closed_cm).abs() < 1e-9,
+        "closed elsewhere too"
+    );
     let pressed = soft
         .effect_stats()
         .iter()
         .filter_map(|e| e.readout.as_ref()?.get("max_penetration_mm")?.as_f64())
         .fold(0.0, f64::max);
     assert!(pressed > 0.5 && pressed < 5.0, "{pressed} mm");
-    let rigid = Shape::of(&mut articulating(), VELAR_SEAL);
+    let rigid = Shape::of(&mut with_velum(VelumLayer::Rigid), VELAR_SEAL);
     assert!(rigid.at(Place::Velar).min_area_cm2 > 0.1);
 }
 
-/// The /k/ closure made dynamically on the soft velum at dt = 5 ms, held and released: closed
-/// through the last 0.1 s of the hold, as the static equilibrium is, and open after.
+/// The /k/ seal made dynamically on the soft velum at dt = 5 ms, held and released: sealed over
+/// at least 0.5 cm through the last 0.1 s of the hold, as the static equilibrium is, and open
+/// after.
 #[test]
 fn velar_closure_on_the_soft_velum_held_and_released_at_5_ms() {
     let mut sim = with_soft_velum();
@@ -405,10 +409,16 @@ fn velar_closure_on_the_soft_velum_held_and_released_at_5_ms() {
             [0.0; 18]
         }
     });
-    let held = velar[40..60].iter().cloned().fold(0.0, f64::max);
-    let end = *velar.last().unwrap();
-    eprintln!("soft velum: held {held:.4} cm², 0.2 s after release {end:.3} cm²");
-    assert!(held < 0.01, "{held}");
+    // Sealed over at least 0.5 cm through the last 0.1 s of the hold.
+    let held = velar[40..60]
+        .iter()
+        .map(|c| c.closed_cm)
+        .fold(f64::MAX, f64::min);
+    let end = velar.last().unwrap().min_area_cm2;
+    eprintln!(
+        "soft velum: closed over ≥ {held:.2} cm while held, 0.2 s after release {end:.3} cm²"
+    );
+    assert!(held >= 0.5, "{held}");
     assert!(end > 1.0, "{end}");
 }
 
