@@ -323,6 +323,23 @@ fn run_checked(
     velar
 }
 
+/// `pattern` switched on at t = 0 for `hold` s, then off for 0.2 s, at dt = 5 ms (checked as
+/// [`run_checked`]); the velar constriction at each step.
+fn hold_then_release(
+    sim: &mut Simulator,
+    pattern: &str,
+    hold: f64,
+) -> Vec<glossa::acoustics::area3d::places::Constriction> {
+    let on = parse_activations(pattern).unwrap();
+    run_checked(sim, 0.005, hold + 0.2, &|t| {
+        if t <= hold {
+            on
+        } else {
+            [0.0; 18]
+        }
+    })
+}
+
 /// The strongest velar pattern found (a ≤ 0.7): the dorsum touches the velum.
 const VELAR_CLOSURE: &str =
     "HG=0.2,SG=0.65,SLa=0.1,IL=0.05,Vp=0.2,Ta=0.05,Tm=0.7,Tp=0.05,MH=0.15,JO=0.15";
@@ -332,14 +349,7 @@ const VELAR_CLOSURE: &str =
 #[test]
 fn velar_closure_held_and_released_at_5_ms() {
     let mut sim = with_velum(VelumLayer::Rigid);
-    let on = parse_activations(VELAR_CLOSURE).unwrap();
-    let velar = run_checked(&mut sim, 0.005, 0.4, &|t| {
-        if t <= 0.2 {
-            on
-        } else {
-            [0.0; 18]
-        }
-    });
+    let velar = hold_then_release(&mut sim, VELAR_CLOSURE, 0.2);
     let held = velar[20..40]
         .iter()
         .map(|c| c.min_area_cm2)
@@ -401,14 +411,7 @@ fn velar_closure_on_the_soft_velum() {
 #[test]
 fn velar_closure_on_the_soft_velum_held_and_released_at_5_ms() {
     let mut sim = with_soft_velum();
-    let on = parse_activations(VELAR_SEAL).unwrap();
-    let velar = run_checked(&mut sim, 0.005, 0.5, &|t| {
-        if t <= 0.3 {
-            on
-        } else {
-            [0.0; 18]
-        }
-    });
+    let velar = hold_then_release(&mut sim, VELAR_SEAL, 0.3);
     // Sealed over at least 0.5 cm through the last 0.1 s of the hold.
     let held = velar[40..60]
         .iter()
