@@ -29,7 +29,7 @@ pub struct BenchArgs {
     /// Also benchmark the imported ArtiSynth tongue found in this folder.
     #[arg(long)]
     pub artisynth: Option<std::path::PathBuf>,
-    /// Speaker file (default: the built-in speaker), e.g. one with the articulating muscle law.
+    /// Speaker file (default: the built-in speaker), e.g. one with the thesis's muscle law.
     #[arg(long)]
     pub speaker: Option<std::path::PathBuf>,
     /// Print the result as JSON.
@@ -377,14 +377,8 @@ pub fn run(args: &BenchArgs) -> Result<()> {
                     t["factorizations"]
                 );
             }
-            for errs in [&l["dynamic_errors"], &l["dynamic_error"]] {
-                match errs {
-                    Value::Object(m) => m
-                        .iter()
-                        .for_each(|(k, e)| println!("  {k} failed: {}", e.as_str().unwrap_or(""))),
-                    Value::String(e) => println!("  dynamics failed: {e}"),
-                    _ => {}
-                }
+            for (k, e) in l["dynamic_errors"].as_object().into_iter().flatten() {
+                println!("  {k} failed: {}", e.as_str().unwrap_or(""));
             }
         }
     }
@@ -448,13 +442,8 @@ pub fn markdown(out: &Value) -> String {
         let name = l["level"]
             .as_u64()
             .map_or("ArtiSynth tongue".into(), |n| format!("level {n}"));
-        if let Value::Object(m) = &l["dynamic_errors"] {
-            for (k, e) in m {
-                md += &format!("\n{name}, {k}: {}\n", e.as_str().unwrap_or(""));
-            }
-        }
-        if let Some(e) = l["dynamic_error"].as_str() {
-            md += &format!("\n{name}, semi-implicit: {e}\n");
+        for (k, e) in l["dynamic_errors"].as_object().into_iter().flatten() {
+            md += &format!("\n{name}, {k}: {}\n", e.as_str().unwrap_or(""));
         }
     }
     if let Some(rows) = out["effects"].as_array() {
@@ -512,17 +501,19 @@ pub fn bench_artisynth(dir: &std::path::Path) -> Result<Value> {
     sim.equilibrate(&a, 0.0)?;
     let target = sim.posture();
     // A failing run is part of what this benchmark measures on this mesh: it is reported in the
-    // JSON (`dynamic_error`, null realtime factor) instead of discarding the static timings.
+    // JSON (`dynamic_errors`, null figures) instead of discarding the static timings.
     // Cold (a fresh start-state factorisation) then warm, as for the fan meshes.
     sim.dynamics.clear_start_cache();
     let semi = StepOptions::semi_implicit();
-    let (cold, fast, dyn_err) = match time_dynamics(&mut sim, &rest, &a, semi, &target, 1)
-        .and_then(|c| Ok((c, time_dynamics(&mut sim, &rest, &a, semi, &target, 3)?)))
-    {
-        Ok((c, f)) => (Some(c), Some(f), None),
-        Err(e) => (None, None, Some(e.to_string())),
+    let mut errors = serde_json::Map::new();
+    let mut time = |name: &str, opts, runs| {
+        time_dynamics(&mut sim, &rest, &a, opts, &target, runs)
+            .map_err(|e| errors.insert(name.into(), e.to_string().into()))
+            .ok()
     };
-    let exact = time_dynamics(&mut sim, &rest, &a, StepOptions::default(), &target, 1);
+    let cold = time("semi_implicit_cold", semi, 1);
+    let fast = cold.as_ref().and_then(|_| time("semi_implicit", semi, 3));
+    let exact = time("exact_newton", StepOptions::default(), 1);
     Ok(json!({
         "mesh": "artisynth",
         "elements": n_el,
@@ -539,11 +530,8 @@ pub fn bench_artisynth(dir: &std::path::Path) -> Result<Value> {
         "realtime_factor_dt5ms_runs": fast.as_ref().map(|t| json!({"runs": t.runs, "min": t.realtime_min, "max": t.realtime_max})),
         "dynamic_end_to_static_cm": fast.as_ref().map(|t| t.end_cm),
         "dynamic_cold": cold.as_ref().map(|c| json!({"step_ms": {"median": c.median, "first": c.first}, "realtime_factor_dt5ms": c.realtime, "end_to_static_cm": c.end_cm})),
-        "dynamic_error": dyn_err,
-        "dynamic_exact_newton": match exact {
-            Ok(t) => json!({"step_ms": {"median": t.median, "max": t.max}, "realtime_factor_dt5ms": t.realtime, "end_to_static_cm": t.end_cm}),
-            Err(e) => json!({"error": e.to_string()}),
-        },
+        "dynamic_exact_newton": exact.as_ref().map(|t| json!({"step_ms": {"median": t.median, "max": t.max}, "realtime_factor_dt5ms": t.realtime, "end_to_static_cm": t.end_cm})),
+        "dynamic_errors": errors,
     }))
 }
 

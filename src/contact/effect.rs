@@ -56,8 +56,8 @@ pub struct ContactEffect {
     pub nodes: Vec<usize>,
     pub surface: ContactSurface,
     pub carrier: Carrier,
-    /// Penalty stiffness of each node of `nodes` (N/m).
-    pub stiffness: Vec<f64>,
+    /// Penalty stiffness per node (N/m).
+    pub stiffness: f64,
     /// A soft stretch of a fixed wall, if any.
     pub soft: Option<SoftRegion>,
     slots: Vec<SlotRef>,
@@ -78,13 +78,8 @@ impl ContactEffect {
         nodes: Vec<usize>,
         surface: ContactSurface,
         carrier: Carrier,
-        stiffness: Vec<f64>,
+        stiffness: f64,
     ) -> Self {
-        assert_eq!(
-            stiffness.len(),
-            nodes.len(),
-            "one stiffness per contact node"
-        );
         ContactEffect {
             label: label.into(),
             nodes,
@@ -134,6 +129,7 @@ impl Effect for ContactEffect {
         }))
     }
     fn evaluate(&mut self, ctx: &EvalCtx, asm: &mut Assembly) -> Result<(), EvalError> {
+        let k = self.stiffness;
         self.active = 0;
         self.max_penetration = 0.0;
         self.total_force = Vector3::zeros();
@@ -142,7 +138,6 @@ impl Effect for ContactEffect {
             Carrier::Fixed => 0.0,
         };
         for (i, &n) in self.nodes.iter().enumerate() {
-            let k = self.stiffness[i];
             let x = ctx.x[n];
             // Into the surface's rest frame.
             let y = match self.carrier {

@@ -238,7 +238,7 @@ pub fn contact_effects(model: &Model, pair: ContactPair) -> Vec<ContactEffect> {
                 nodes.clone(),
                 surface,
                 carrier,
-                vec![c.stiffness; nodes.len()],
+                c.stiffness,
             ));
         }
     };

@@ -62,7 +62,7 @@ fn block(top_dy: f64) -> (System, Vec<usize>, Vec<usize>, Vec<f64>) {
             bottom.clone(),
             floor,
             Carrier::Fixed,
-            vec![2e4; bottom.len()],
+            2e4,
         )),
     ];
     let sys = System::new(rig.points.clone(), effects, &[], 0.0, 0.0);
