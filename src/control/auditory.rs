@@ -277,6 +277,224 @@ fn first_reach(
     })
 }
 
+/// A formant reach taken one auditory iteration at a time: [`AuditoryLoop::start`] makes the
+/// first guess and its somatosensory reach (iteration 0), each [`AuditoryLoop::step`] one
+/// correction, accepted or rejected. [`reach_formants`] is `start`, `step` until a stop, then
+/// [`AuditoryLoop::finish`]; the dashboard calls them one by one. Every call must get the same
+/// simulator, extractor and plan; after each call the simulator holds the accepted state.
+pub struct AuditoryLoop {
+    target: FormantTarget,
+    opts: AuditoryOptions,
+    guess: Guess,
+    fit: bool,
+    cur: State,
+    steps: Vec<AuditoryStep>,
+    target_coords: [f64; K],
+    jac_c: [[f64; NP]; 3],
+    trust: f64,
+    iterations: usize,
+    solves: usize,
+    history: Vec<Iterate>,
+    stop: Option<AuditoryStop>,
+}
+
+impl AuditoryLoop {
+    /// The generator's first guess for `target`, reached from rest (`rest_q`, the simulator's
+    /// rest equilibrium); the lip tube is then fitted unless `opts.fixed_lips` holds it.
+    pub fn start(
+        sim: &mut Simulator,
+        rest_q: &[f64],
+        ext: &Extractor,
+        plan: &Plan,
+        target: &FormantTarget,
+        opts: &AuditoryOptions,
+    ) -> Result<AuditoryLoop> {
+        let guess = plan.generator.guess(target);
+        let lips0 = bounded_lips(opts.fixed_lips.unwrap_or(guess.lips));
+        let tp = plan.pm.reconstruct(&guess.coords);
+        let (a, history, solves) = first_reach(sim, rest_q, plan, &tp, opts)?;
+        let fit = opts.fixed_lips.is_none();
+        let cur = state_at(sim, ext, plan.pm, target, a, lips0, fit)?;
+        let steps = vec![step(0, guess.coords, &cur, &tp, true)];
+        let jac_c = plan.generator.sensitivity(&params(&cur.coords, &cur.lips));
+        let mut l = AuditoryLoop {
+            target: target.clone(),
+            opts: opts.clone(),
+            guess,
+            fit,
+            cur,
+            steps,
+            target_coords: guess.coords,
+            jac_c,
+            trust: opts.trust,
+            iterations: 0,
+            solves,
+            history,
+            stop: None,
+        };
+        l.stop = l.check();
+        Ok(l)
+    }
+
+    /// Why the loop stops at the current state, if it does.
+    fn check(&self) -> Option<AuditoryStop> {
+        if self.target.met(&self.cur.formants, self.opts.tolerance_pct) {
+            Some(AuditoryStop::Tolerance)
+        } else if self.trust < self.opts.min_trust {
+            Some(AuditoryStop::NoImprovement)
+        } else if self.iterations >= self.opts.max_iterations {
+            Some(AuditoryStop::MaxIterations)
+        } else {
+            None
+        }
+    }
+
+    /// One auditory iteration (module doc, steps 3–4), unless the loop has stopped; returns the
+    /// stop reason once there is one. A rejected candidate leaves the simulator at the
+    /// accepted state.
+    pub fn step(
+        &mut self,
+        sim: &mut Simulator,
+        ext: &Extractor,
+        plan: &Plan,
+    ) -> Result<Option<AuditoryStop>> {
+        if self.stop.is_some() {
+            return Ok(self.stop);
+        }
+        let opts = &self.opts;
+        self.iterations += 1;
+        let (coords, lips) = correction(
+            plan.generator,
+            &self.target,
+            &self.cur,
+            &self.jac_c,
+            self.trust,
+            self.fit,
+        );
+        let tp = plan.pm.reconstruct(&coords);
+        sim.q.clone_from(&self.cur.q);
+        let mut fb = opts.feedback.clone();
+        fb.reach.threshold =
+            (0.5 * tp.distance(&self.cur.posture)).clamp(opts.min_threshold, opts.threshold);
+        let r = feedback::reach(sim, plan.pm, &tp, &self.cur.a, &fb)?;
+        self.solves += r.solves;
+        self.history.extend(r.history.into_iter().skip(1));
+        let cand = state_at(
+            sim,
+            ext,
+            plan.pm,
+            &self.target,
+            r.activations,
+            lips,
+            self.fit,
+        )?;
+        broyden(
+            &mut self.jac_c,
+            &self.cur,
+            &cand,
+            plan.generator,
+            &self.target,
+        );
+        let accepted = cand.cost < self.cur.cost;
+        self.steps
+            .push(step(self.iterations, coords, &cand, &tp, accepted));
+        if accepted {
+            self.cur = cand;
+            self.target_coords = coords;
+            self.trust = (self.trust * 1.5).min(2.0 * opts.trust);
+        } else {
+            sim.q.clone_from(&self.cur.q);
+            self.trust *= 0.5;
+        }
+        self.stop = self.check();
+        Ok(self.stop)
+    }
+
+    /// Why the loop has stopped, or `None` while it goes on.
+    pub fn stop_reason(&self) -> Option<AuditoryStop> {
+        self.stop
+    }
+
+    /// The iterations so far: the first reach (iteration 0), then one per correction.
+    pub fn steps(&self) -> &[AuditoryStep] {
+        &self.steps
+    }
+
+    /// The formant target.
+    pub fn target(&self) -> &FormantTarget {
+        &self.target
+    }
+
+    /// The target generator's first guess.
+    pub fn guess(&self) -> &Guess {
+        &self.guess
+    }
+
+    /// F1–F4 of the accepted state, Hz.
+    pub fn formants_hz(&self) -> [f64; 4] {
+        self.cur.formants
+    }
+
+    /// The accepted state's mean square log-Hz error of the given formants.
+    pub fn cost(&self) -> f64 {
+        self.cur.cost
+    }
+
+    /// The accepted state's pattern.
+    pub fn activations(&self) -> [f64; N_UNITS] {
+        self.cur.a
+    }
+
+    /// The accepted state's lip tube.
+    pub fn lips(&self) -> LipTube {
+        self.cur.lips
+    }
+
+    /// The accepted state's posture.
+    pub fn posture(&self) -> Posture {
+        self.cur.posture
+    }
+
+    /// The last accepted PCA target.
+    pub fn target_coords(&self) -> [f64; K] {
+        self.target_coords
+    }
+
+    /// Auditory iterations so far (corrections after the first reach).
+    pub fn iterations(&self) -> usize {
+        self.iterations
+    }
+
+    /// Static solves so far.
+    pub fn solves(&self) -> usize {
+        self.solves
+    }
+
+    /// The result at the accepted state (whether or not the loop has stopped; a loop that has
+    /// not stopped reports the iteration cap).
+    pub fn finish(self) -> Result<AuditoryReach> {
+        if !self.cur.cost.is_finite() {
+            return Err(GlossaError::Solver(
+                "formant reach: no tract was heard".into(),
+            ));
+        }
+        Ok(AuditoryReach {
+            activations: self.cur.a,
+            lips: self.cur.lips,
+            formants_hz: self.cur.formants,
+            posture: self.cur.posture,
+            target_coords: self.target_coords,
+            guess: self.guess,
+            cost: self.cur.cost,
+            iterations: self.iterations,
+            solves: self.solves,
+            stop_reason: self.stop.unwrap_or(AuditoryStop::MaxIterations),
+            steps: self.steps,
+            history: self.history,
+        })
+    }
+}
+
 /// Reach `target` from rest (`rest_q`, the simulator's rest equilibrium).
 pub fn reach_formants(
     sim: &mut Simulator,
@@ -286,69 +504,9 @@ pub fn reach_formants(
     target: &FormantTarget,
     opts: &AuditoryOptions,
 ) -> Result<AuditoryReach> {
-    let guess = plan.generator.guess(target);
-    let lips0 = bounded_lips(opts.fixed_lips.unwrap_or(guess.lips));
-    let tp = plan.pm.reconstruct(&guess.coords);
-    let (a, mut history, mut solves) = first_reach(sim, rest_q, plan, &tp, opts)?;
-    let fit = opts.fixed_lips.is_none();
-    let mut cur = state_at(sim, ext, plan.pm, target, a, lips0, fit)?;
-    let mut steps = vec![step(0, guess.coords, &cur, &tp, true)];
-    let mut target_coords = guess.coords;
-    let mut jac_c = plan.generator.sensitivity(&params(&cur.coords, &cur.lips));
-    let mut trust = opts.trust;
-    let mut iterations = 0;
-    let stop = loop {
-        if target.met(&cur.formants, opts.tolerance_pct) {
-            break AuditoryStop::Tolerance;
-        }
-        if trust < opts.min_trust {
-            break AuditoryStop::NoImprovement;
-        }
-        if iterations >= opts.max_iterations {
-            break AuditoryStop::MaxIterations;
-        }
-        iterations += 1;
-        let (coords, lips) = correction(plan.generator, target, &cur, &jac_c, trust, fit);
-        let tp = plan.pm.reconstruct(&coords);
-        sim.q.clone_from(&cur.q);
-        let mut fb = opts.feedback.clone();
-        fb.reach.threshold =
-            (0.5 * tp.distance(&cur.posture)).clamp(opts.min_threshold, opts.threshold);
-        let r = feedback::reach(sim, plan.pm, &tp, &cur.a, &fb)?;
-        solves += r.solves;
-        history.extend(r.history.into_iter().skip(1));
-        let cand = state_at(sim, ext, plan.pm, target, r.activations, lips, fit)?;
-        broyden(&mut jac_c, &cur, &cand, plan.generator, target);
-        let accepted = cand.cost < cur.cost;
-        steps.push(step(iterations, coords, &cand, &tp, accepted));
-        if accepted {
-            cur = cand;
-            target_coords = coords;
-            trust = (trust * 1.5).min(2.0 * opts.trust);
-        } else {
-            sim.q.clone_from(&cur.q);
-            trust *= 0.5;
-        }
-    };
-    if !cur.cost.is_finite() {
-        return Err(GlossaError::Solver(
-            "formant reach: no tract was heard".into(),
-        ));
-    }
-    Ok(AuditoryReach {
-        activations: cur.a,
-        lips: cur.lips,
-        formants_hz: cur.formants,
-        posture: cur.posture,
-        target_coords,
-        guess,
-        cost: cur.cost,
-        iterations,
-        solves,
-        stop_reason: stop,
-        steps,
-        history,
-    })
+    let mut l = AuditoryLoop::start(sim, rest_q, ext, plan, target, opts)?;
+    while l.step(sim, ext, plan)?.is_none() {}
+    l.finish()
 }
 
 fn step(
