@@ -4,11 +4,12 @@ use crate::error::{GlossaError, Result};
 use clap::Args;
 
 /// Interactive terminal dashboard: midsagittal view, activations, distance to a target gesture,
-/// solver statistics.
+/// solver statistics, the F1–F2 plane and formant targets.
 ///
 /// Examples:
 ///   glossa tui
 ///   glossa tui --script session.txt
+///   glossa tui --vowel-space runs/vowel-space
 #[derive(Debug, Args)]
 pub struct TuiArgs {
     /// Mesh level: 1 = 240 elements; each level halves the spacing.
@@ -27,6 +28,16 @@ pub struct TuiArgs {
     /// Record the session from the start (`s` starts/stops recording interactively).
     #[arg(long, value_name = "FILE.rrd")]
     pub record: Option<String>,
+    /// The reachable vowel space of the F1–F2 panel and the auditory loop's table: a
+    /// `glossa vowel-space --out` directory (its samples.csv), a samples CSV, or a
+    /// `glossa vowel-space --json` report (hull only; the table is then sampled). Default:
+    /// runs/demo/vowel-space if `glossa reach --formants` built it, else a small sample drawn
+    /// in the background.
+    #[arg(long, value_name = "PATH")]
+    pub vowel_space: Option<std::path::PathBuf>,
+    /// Postures of the background vowel-space sample (4 lip tubes each).
+    #[arg(long, value_name = "N", default_value_t = crate::tui::vowels::SAMPLE_POSTURES)]
+    pub vowel_space_n: u64,
 }
 
 /// `glossa tui`.
@@ -37,7 +48,19 @@ pub fn run(args: &TuiArgs) -> Result<()> {
             args.level
         )));
     }
+    if !(40..=100_000).contains(&args.vowel_space_n) {
+        return Err(GlossaError::Invalid(format!(
+            "--vowel-space-n {}: must lie in 40..=100000 (the target generator needs about 40 postures)",
+            args.vowel_space_n
+        )));
+    }
+    let vowel_space = match &args.vowel_space {
+        Some(p) => Some(crate::tui::vowels::load_input(p)?),
+        None => crate::tui::vowels::default_input(),
+    };
     let opts = crate::tui::Options {
+        vowel_space,
+        sample_postures: args.vowel_space_n,
         model: args.model.clone(),
         target: args.target.clone(),
         record: args

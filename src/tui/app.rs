@@ -1,7 +1,11 @@
 //! App state and the one place actions change it. Keys and script lines both become `Action`s,
 //! so the interactive and scripted sessions run the same code.
 use super::gestures::{target_name, vowel, N_TARGETS};
-use super::worker::{Command, ControlKind, ModelStatus, Reply, Scene, Update};
+use super::vowels::{mean_choice, mean_list, parse_choice, FormantChoice};
+use super::worker::{
+    Command, ControlKind, FormantStep, ModelStatus, Reply, Scene, Update, VowelSpace,
+};
+use crate::acoustics::vowel_plane::{reference_sets, MeanSet};
 use crate::muscle::units::{EXTRINSIC, N_UNITS, UNIT_NAMES};
 use crate::posture::Posture;
 use serde_json::json;
@@ -30,7 +34,8 @@ impl Mode {
 
 /// Who sets the activations: the user (manual) or a controller (one iteration per step): the
 /// QP inverse, the feedback loop (thesis Fig. 4.4), the learned feedforward mapping (§4.3) or
-/// integrated control (feedforward, then feedback; Fig. 5.9).
+/// integrated control (feedforward, then feedback; Fig. 5.9), or the auditory loop toward a
+/// formant target (issue 23).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Controller {
     /// The user sets the activations.
@@ -43,6 +48,8 @@ pub enum Controller {
     Feedforward,
     /// Feedforward, then the feedback loop from its prediction (Fig. 5.9).
     Integrated,
+    /// The auditory loop (`control::auditory`): formant target → articulatory target → reach.
+    Formants,
 }
 
 impl Controller {
@@ -54,6 +61,7 @@ impl Controller {
             Controller::Feedback => "feedback",
             Controller::Feedforward => "feedforward",
             Controller::Integrated => "integrated",
+            Controller::Formants => "formants",
         }
     }
     /// The order `c` cycles through.
@@ -63,10 +71,12 @@ impl Controller {
             Controller::Qp => Controller::Feedback,
             Controller::Feedback => Controller::Feedforward,
             Controller::Feedforward => Controller::Integrated,
-            Controller::Integrated => Controller::Manual,
+            Controller::Integrated => Controller::Formants,
+            Controller::Formants => Controller::Manual,
         }
     }
-    /// The controller of that name (`manual`, `qp`, `feedback`, `feedforward`, `integrated`).
+    /// The controller of that name (`manual`, `qp`, `feedback`, `feedforward`, `integrated`,
+    /// `formants`).
     pub fn parse(s: &str) -> Option<Controller> {
         [
             Controller::Manual,
@@ -74,6 +84,7 @@ impl Controller {
             Controller::Feedback,
             Controller::Feedforward,
             Controller::Integrated,
+            Controller::Formants,
         ]
         .into_iter()
         .find(|c| c.name() == s)
@@ -88,7 +99,7 @@ impl Controller {
     }
     /// Whether it needs the learned models (posture model; network for ff / integrated).
     pub fn needs_model(self) -> bool {
-        self.kind().is_some()
+        self.kind().is_some() || self == Controller::Formants
     }
 }
 
@@ -121,6 +132,15 @@ impl MuscleSet {
     pub fn allows(self, unit: usize) -> bool {
         self == MuscleSet::All || EXTRINSIC.contains(&UNIT_NAMES[unit])
     }
+}
+
+/// What the status-line prompt is typing.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PromptKind {
+    /// A target CSV path (`T`).
+    TargetFile,
+    /// A formant target `F1,F2[,F3]` or a vowel mean (`F`).
+    Formants,
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -157,8 +177,21 @@ pub enum Action {
     FileTarget(String, Posture),
     /// `T`: type a target file name on the status line (Enter loads it, Esc cancels).
     OpenPrompt,
-    /// Close the target-file prompt without loading.
+    /// Close the prompt without using what was typed.
     ClosePrompt,
+    /// Enter in the prompt: load the typed target file, or set the typed formant target.
+    SubmitPrompt(String),
+    /// `F`: type a formant target on the status line (`F1,F2[,F3]` Hz, or a vowel mean).
+    OpenFormantPrompt,
+    /// `f`: the next published vowel mean as the formant target (after the last: none); it
+    /// selects the formant controller.
+    CycleFormant,
+    /// Set the formant target (and select the formant controller), or clear it.
+    SetFormant(Option<FormantChoice>),
+    /// `v`: show or hide the F1–F2 panel (the formant controller shows it).
+    TogglePlane,
+    /// Show or hide the F1–F2 panel.
+    SetPlane(bool),
     /// Load a target CSV now (from the prompt); an unreadable file is shown as an error.
     LoadTargetFile(String),
     /// `s`: start recording to a new file under recordings/, or stop.
@@ -258,6 +291,20 @@ pub struct App {
     pub ctl_rejected: usize,
     /// D before and after the last controller iteration (cm).
     pub ctl_last: Option<(f64, f64)>,
+    /// What the open prompt is for.
+    pub prompt_kind: PromptKind,
+    /// The published vowel means (`data/vowels/means.toml`), in file order.
+    pub means: Vec<MeanSet>,
+    /// The formant target, if one is chosen.
+    pub formant_target: Option<FormantChoice>,
+    /// The auditory loop's last report since the formant target or controller was chosen.
+    pub formant: Option<FormantStep>,
+    /// (F1, F2) of the loop's accepted states, in order (the F1–F2 panel's trajectory).
+    pub formant_path: Vec<[f64; 2]>,
+    /// The reachable vowel space, as the worker or its background sample last reported.
+    pub vowel_space: VowelSpace,
+    /// Whether the F1–F2 panel is shown.
+    pub show_plane: bool,
 }
 
 impl Default for App {
@@ -304,6 +351,14 @@ impl App {
             ctl_accepted: 0,
             ctl_rejected: 0,
             ctl_last: None,
+            prompt_kind: PromptKind::TargetFile,
+            // The shipped file is parsed by a unit test; an empty list only hides the means.
+            means: reference_sets().unwrap_or_default(),
+            formant_target: None,
+            formant: None,
+            formant_path: Vec::new(),
+            vowel_space: VowelSpace::default(),
+            show_plane: false,
         }
     }
 
@@ -314,6 +369,15 @@ impl App {
         } else {
             target_name(i)
         }
+    }
+
+    /// The posture D is measured to: the selected target, or under the formant controller the
+    /// auditory loop's last accepted articulatory target.
+    pub fn target_ref(&self) -> Option<&Posture> {
+        if self.controller == Controller::Formants {
+            return self.formant.as_ref().map(|f| &f.target_posture);
+        }
+        self.targets.get(self.target?)
     }
 
     fn target_posture(&self) -> Option<Box<Posture>> {
@@ -363,6 +427,7 @@ impl App {
             Action::Zero => self.activations = [0.0; N_UNITS],
             Action::Step => match (self.controller, self.target_posture()) {
                 (Controller::Manual, _) => out.push(self.step_command()),
+                (Controller::Formants, _) => out.extend(self.formant_command()),
                 (c, None) => {
                     self.running = false;
                     self.error = Some(format!(
@@ -401,8 +466,38 @@ impl App {
                     self.error = Some("targets not loaded yet".into());
                 }
             }
-            Action::OpenPrompt => self.prompt = Some(String::new()),
+            Action::OpenPrompt => {
+                self.prompt = Some(String::new());
+                self.prompt_kind = PromptKind::TargetFile;
+            }
+            Action::OpenFormantPrompt => {
+                self.prompt = Some(String::new());
+                self.prompt_kind = PromptKind::Formants;
+            }
             Action::ClosePrompt => self.prompt = None,
+            Action::SubmitPrompt(text) => match self.prompt_kind {
+                PromptKind::TargetFile => return self.apply(Action::LoadTargetFile(text)),
+                PromptKind::Formants => {
+                    self.prompt = None;
+                    match parse_choice(&text, &self.means) {
+                        Ok(c) => self.set_formant(Some(c)),
+                        Err(e) => self.error = Some(e),
+                    }
+                }
+            },
+            Action::CycleFormant => {
+                let n = mean_list(&self.means).len();
+                let next = match self.formant_target.as_ref().and_then(|c| c.mean) {
+                    None => Some(0),
+                    Some(k) if k + 1 < n => Some(k + 1),
+                    Some(_) => None,
+                };
+                let c = next.and_then(|k| mean_choice(&self.means, k));
+                self.set_formant(c);
+            }
+            Action::SetFormant(c) => self.set_formant(c),
+            Action::TogglePlane => self.show_plane = !self.show_plane,
+            Action::SetPlane(on) => self.show_plane = on,
             Action::LoadTargetFile(path) => {
                 self.prompt = None;
                 match crate::control::targets::load_target(&path) {
@@ -471,7 +566,71 @@ impl App {
     fn set_controller(&mut self, c: Controller) {
         self.controller = c;
         self.running = false;
+        if c == Controller::Formants {
+            self.show_plane = true;
+        }
         self.reset_history();
+    }
+
+    /// Choose the formant target (selecting the formant controller), or clear it.
+    fn set_formant(&mut self, c: Option<FormantChoice>) {
+        let on = c.is_some();
+        self.formant_target = c;
+        if on {
+            self.set_controller(Controller::Formants);
+        } else {
+            self.running = false;
+            self.reset_history();
+        }
+    }
+
+    /// The worker command of one auditory iteration, or the reason there is none.
+    fn formant_command(&mut self) -> Option<Command> {
+        let why = match (
+            &self.formant_target,
+            self.model_missing(Controller::Formants),
+        ) {
+            (None, _) => Some(
+                "the formants controller needs a formant target: press f (a vowel mean) or F \
+                 (type F1,F2)"
+                    .to_string(),
+            ),
+            (Some(_), Some(why)) => Some(why),
+            (Some(_), None) => None,
+        };
+        if let Some(why) = why {
+            self.running = false;
+            self.error = Some(why);
+            return None;
+        }
+        if let Some(stop) = self.formant.as_ref().and_then(|f| f.stop.as_deref()) {
+            self.running = false;
+            self.error = Some(format!(
+                "the auditory loop has stopped ({stop}): pick another formant target (f / F)"
+            ));
+            return None;
+        }
+        let c = self.formant_target.as_ref().expect("a formant target");
+        Some(Command::Formant {
+            target: c.target.clone(),
+            enabled: std::array::from_fn(|u| self.muscles.allows(u)),
+            restart: self.qp_iterations == 0,
+        })
+    }
+
+    /// The largest |error| over the given formants of the loop's accepted state, %.
+    pub fn formant_error_pct(&self) -> Option<f64> {
+        let f = self.formant.as_ref()?;
+        Some(f.error_pct.iter().fold(0.0, |m: f64, e| m.max(e.abs())))
+    }
+
+    /// The y value of the curve panel: the formant error (%) under the formant controller,
+    /// else D (cm).
+    pub fn curve_value(&self) -> Option<f64> {
+        match self.controller {
+            Controller::Formants => self.formant_error_pct(),
+            _ => self.distance(),
+        }
     }
 
     /// The lip tube of the acoustics: the vowel's for a vowel target, else neutral.
@@ -483,10 +642,12 @@ impl App {
         Command::Acoustics(on.then(|| self.lips()))
     }
 
-    /// The x value of the distance curve: QP iterations under the controller, else steps.
+    /// The x value of the distance curve: the auditory iteration under the formant controller,
+    /// controller iterations under the others, else steps.
     fn x(&self) -> f64 {
         match self.controller {
             Controller::Manual => self.steps as f64,
+            Controller::Formants => self.formant.as_ref().map_or(0.0, |f| f.iteration as f64),
             _ => self.qp_iterations as f64,
         }
     }
@@ -515,8 +676,10 @@ impl App {
         self.qp_iterations = 0;
         self.qp_trust = QP_TRUST;
         self.qp_status.clear();
+        self.formant = None;
+        self.formant_path.clear();
         self.history.clear();
-        if let Some(d) = self.distance() {
+        if let Some(d) = self.curve_value() {
             self.history.push((self.x(), d));
         }
     }
@@ -530,7 +693,7 @@ impl App {
 
     /// Distance D (Eq. 4.5, cm) from the current posture to the target.
     pub fn distance(&self) -> Option<f64> {
-        let t = self.targets.get(self.target?)?;
+        let t = self.target_ref()?;
         Some(self.last.as_ref()?.snapshot.posture_cm.distance(t))
     }
 
@@ -566,6 +729,13 @@ impl App {
                 self.error = None;
                 let d_before = self.distance();
                 let qp = u.qp.clone();
+                if let Some(fs) = &u.formant {
+                    if fs.accepted {
+                        self.formant_path
+                            .push([fs.formants_hz[0], fs.formants_hz[1]]);
+                    }
+                    self.formant = Some(fs.clone());
+                }
                 self.last = Some(*u);
                 if let Some(q) = qp {
                     // The controller's pattern becomes the manual one too (the bars show it).
@@ -587,6 +757,13 @@ impl App {
                     if let Some(reason) = &q.stop {
                         self.running = false;
                         self.qp_status = reason.clone();
+                    } else if self.controller == Controller::Formants {
+                        let what = if q.accepted { "accepted" } else { "rejected" };
+                        self.qp_status = format!(
+                            "iteration {} {what} ({} solves)",
+                            self.qp_iterations - 1,
+                            q.solves
+                        );
                     } else if self.controller != Controller::Qp {
                         self.qp_status = if d < QP_THRESHOLD {
                             self.running = false;
@@ -609,10 +786,11 @@ impl App {
                         }
                     }
                 }
-                if let Some(d) = self.distance() {
+                if let Some(d) = self.curve_value() {
                     self.history.push((self.x(), d));
                 }
             }
+            Reply::VowelSpace(vs) => self.vowel_space = vs,
             Reply::Error(e) => {
                 self.in_flight = self.in_flight.saturating_sub(1);
                 self.running = false;
@@ -651,6 +829,31 @@ impl App {
             v["controller_iterations"] = json!(self.qp_iterations);
             v["controller_status"] = json!(self.qp_status);
         }
+        if let Some(c) = &self.formant_target {
+            v["formant_target"] = json!(c.label);
+            v["formant_target_hz"] = json!(c.target.hz);
+        }
+        if let Some(f) = &self.formant {
+            v["formant"] = json!({
+                "iteration": f.iteration,
+                "accepted": f.accepted,
+                "formants_hz": f.formants_hz,
+                "candidate_hz": f.candidate_hz,
+                "error_pct": f.error_pct,
+                "cost": f.cost,
+                "candidate_cost": f.candidate_cost,
+                "lips": f.lips,
+                "stop_reason": f.stop,
+            });
+        }
+        let vs = &self.vowel_space;
+        v["vowel_space"] = json!({
+            "source": vs.source,
+            "tracts": vs.tracts,
+            "hull_points": vs.hull.len(),
+            "postures_sampled": vs.progress.map(|p| p.0),
+            "table_ready": vs.table_ready,
+        });
         if self.acoustics {
             let ac = last.and_then(|u| u.acoustics.as_ref());
             v["formants_hz"] = match ac {

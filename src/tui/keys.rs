@@ -3,12 +3,15 @@ use super::app::Action;
 use crossterm::event::{KeyCode, KeyEvent, KeyEventKind, KeyModifiers};
 
 /// The keys and what they do, as the help overlay lists them.
-pub const HELP: [(&str, &str); 17] = [
+pub const HELP: [(&str, &str); 20] = [
     (
         "space",
         "one step (dt = 5 ms / one equilibrium / one QP iteration)",
     ),
-    ("r", "run / pause (QP: until D < 0.05 cm or no progress)"),
+    (
+        "r",
+        "run / pause (QP: until D < 0.05 cm; formants: to the loop's stop)",
+    ),
     ("← →", "select a muscle unit"),
     ("+ −", "change its activation by 0.05 (clamped to [0, 1])"),
     ("0", "all activations to zero"),
@@ -23,7 +26,19 @@ pub const HELP: [(&str, &str); 17] = [
     ),
     (
         "c",
-        "controller: manual / QP / feedback / feedforward / integrated",
+        "controller: manual / QP / feedback / ff / integrated / formants",
+    ),
+    (
+        "f",
+        "next vowel mean as formant target (F1, F2); formants controller",
+    ),
+    (
+        "F",
+        "type a formant target: F1,F2[,F3] Hz or a vowel (a, hillenbrand/ɑ)",
+    ),
+    (
+        "v",
+        "F1–F2 panel on / off (hull, means, current point, target)",
     ),
     ("s", "start / stop recording to recordings/tui-*.rrd"),
     ("a", "acoustics on / off (formants, area function)"),
@@ -37,7 +52,7 @@ pub const HELP: [(&str, &str); 17] = [
 
 /// The key hints of the status line.
 pub const HINTS: &str =
-    " space step  r run  ←→ unit  +− act  d mode  t/T target  c ctrl  a acoust  s rec  ? help  q quit";
+    " ? help  q quit  space step  r run  ←→ unit  +− act  d mode  t/T target  f/F formant  c ctrl  a acoust";
 
 /// The action of key `k`, if it has one.
 pub fn action(k: &KeyEvent) -> Option<Action> {
@@ -58,6 +73,9 @@ pub fn action(k: &KeyEvent) -> Option<Action> {
         KeyCode::Char('d') => Action::ToggleMode,
         KeyCode::Char('t') => Action::CycleTarget,
         KeyCode::Char('T') => Action::OpenPrompt,
+        KeyCode::Char('f') => Action::CycleFormant,
+        KeyCode::Char('F') => Action::OpenFormantPrompt,
+        KeyCode::Char('v') => Action::TogglePlane,
         KeyCode::Char('s') => Action::ToggleRecord,
         KeyCode::Char('m') => Action::ToggleMuscles,
         KeyCode::Char('c') => Action::CycleController,
@@ -70,14 +88,14 @@ pub fn action(k: &KeyEvent) -> Option<Action> {
     })
 }
 
-/// A key while the target-file prompt is open: edits the typed path; Enter loads, Esc cancels.
-/// Returns the action to apply, if any.
+/// A key while the prompt is open (target file or formant target): edits the typed text; Enter
+/// submits it, Esc cancels. Returns the action to apply, if any.
 pub fn prompt_key(buf: &mut String, k: &KeyEvent) -> Option<Action> {
     if k.kind == KeyEventKind::Release {
         return None;
     }
     match k.code {
-        KeyCode::Enter => Some(Action::LoadTargetFile(std::mem::take(buf))),
+        KeyCode::Enter => Some(Action::SubmitPrompt(std::mem::take(buf))),
         KeyCode::Esc => Some(Action::ClosePrompt),
         KeyCode::Backspace => {
             buf.pop();

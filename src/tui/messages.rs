@@ -1,5 +1,8 @@
 //! The plain-data messages between the UI (or a script) and the simulation thread: commands
 //! in, updates and replies out. Nothing here touches the engine's internals.
+use crate::acoustics::auditory::FormantTarget;
+use crate::acoustics::vowel_plane::Pt;
+use crate::acoustics::LipTube;
 use crate::model::Model;
 use crate::muscle::units::N_UNITS;
 use crate::posture::Posture;
@@ -47,6 +50,17 @@ pub enum Command {
         /// Whether this is the first iteration since the controller or target was chosen.
         restart: bool,
     },
+    /// One iteration of the auditory loop toward `target` (`restart`: the first since the
+    /// formant target or the controller was chosen — the generator's first guess reached from
+    /// rest; later ones are corrections). See `worker::formant_step`.
+    Formant {
+        /// The formants to reach.
+        target: FormantTarget,
+        /// Which units the somatosensory loop may use.
+        enabled: [bool; N_UNITS],
+        /// Whether this is the first iteration since the target or controller was chosen.
+        restart: bool,
+    },
     /// Start recording to this .rrd file (`Some`) or stop and close the file (`None`).
     Record(Option<PathBuf>),
     /// Acoustics off (`None`) or on with this lip tube (`"neutral"` or a vowel). When on, every
@@ -67,6 +81,48 @@ pub struct Acoustics {
     pub profile: Vec<[f64; 2]>,
     /// Wall time of the extraction and the formants (ms).
     pub wall_ms: f64,
+}
+
+/// What one auditory-loop iteration did (plain data from `control::auditory::AuditoryLoop`).
+#[derive(Debug, Clone)]
+pub struct FormantStep {
+    /// The given formants, Hz.
+    pub target_hz: Vec<f64>,
+    /// Auditory iterations so far (0: the first guess reached from rest).
+    pub iteration: usize,
+    /// Whether this iteration's candidate was kept (the first reach always is).
+    pub accepted: bool,
+    /// F1–F4 of the accepted state with its lip tube, Hz (what the loop now stands on).
+    pub formants_hz: [f64; 4],
+    /// F1–F4 of the candidate this iteration tried, Hz.
+    pub candidate_hz: [f64; 4],
+    /// (accepted − target) / target per given formant, %.
+    pub error_pct: Vec<f64>,
+    /// Mean square log-Hz error of the accepted state (the loop's objective).
+    pub cost: f64,
+    /// The same for the candidate.
+    pub candidate_cost: f64,
+    /// The accepted lip tube.
+    pub lips: LipTube,
+    /// The last accepted articulatory (PCA) target, as a posture: D is measured to it.
+    pub target_posture: Posture,
+    /// Why the loop stopped (`tolerance`, `no-improvement`, `max-iterations`), once it has.
+    pub stop: Option<String>,
+}
+
+/// The reachable vowel space as the F1–F2 panel draws it.
+#[derive(Debug, Clone, Default)]
+pub struct VowelSpace {
+    /// Convex hull of the sampled tracts' (F1, F2), counter-clockwise, Hz.
+    pub hull: Vec<Pt>,
+    /// Tracts with F1–F3 behind the hull.
+    pub tracts: usize,
+    /// Where it comes from: a file, or the background sample.
+    pub source: String,
+    /// Postures sampled so far and in all, while the background sample runs.
+    pub progress: Option<(u64, u64)>,
+    /// Whether the auditory loop's table (the target generator's) is ready.
+    pub table_ready: bool,
 }
 
 /// The controllers that need the learned models (`QP` and manual do not).
@@ -168,8 +224,10 @@ pub struct Update {
     pub stepped: bool,
     /// Present while acoustics is on (or an error message if the extraction failed).
     pub acoustics: Option<std::result::Result<Acoustics, String>>,
-    /// Present when this update answers a `Reach` or a `Control`.
+    /// Present when this update answers a `Reach`, a `Control` or a `Formant`.
     pub qp: Option<QpStep>,
+    /// Present when this update answers a `Formant`.
+    pub formant: Option<FormantStep>,
     /// The open recording and the frames sent to it.
     pub recording: Option<(String, usize)>,
 }
@@ -194,4 +252,7 @@ pub enum Reply {
     Update(Box<Update>),
     /// A command that could not be carried out (the worker stays alive).
     Error(String),
+    /// The reachable vowel space, or news of its background sample. Not the answer to a
+    /// command.
+    VowelSpace(VowelSpace),
 }

@@ -9,12 +9,13 @@ pub mod messages;
 pub mod script;
 pub mod term;
 pub mod view;
+pub mod vowels;
 pub mod worker;
 
 pub use app::{Action, App, Mode, MuscleSet};
 
 /// Start-up options of a session (interactive or scripted).
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone)]
 pub struct Options {
     /// Posture-model file for the feedback / feedforward / integrated controllers (default:
     /// `worker::MODEL_PATHS`).
@@ -23,6 +24,23 @@ pub struct Options {
     pub target: Option<String>,
     /// Record from the start (`--record FILE.rrd`).
     pub record: Option<std::path::PathBuf>,
+    /// The reachable vowel space (`--vowel-space PATH`, else `vowels::default_input`); `None`:
+    /// sample it in the background.
+    pub vowel_space: Option<vowels::VowelSpaceInput>,
+    /// Postures of the background sample (`--vowel-space-n`).
+    pub sample_postures: u64,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options {
+            model: None,
+            target: None,
+            record: None,
+            vowel_space: None,
+            sample_postures: vowels::SAMPLE_POSTURES,
+        }
+    }
 }
 
 impl Options {

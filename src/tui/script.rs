@@ -37,6 +37,7 @@ pub fn parse_line(line: &str) -> std::result::Result<Vec<Action>, String> {
         ["dec"] => one(Action::Dec),
         ["zero"] => one(Action::Zero),
         ["step"] => one(Action::Step),
+        ["run"] => one(Action::ToggleRun),
         ["step", n] => {
             let n: usize = n
                 .parse()
@@ -67,11 +68,19 @@ pub fn parse_line(line: &str) -> std::result::Result<Vec<Action>, String> {
         }
         ["muscles", "all"] => one(Action::SetMuscles(MuscleSet::All)),
         ["muscles", "extrinsic"] => one(Action::SetMuscles(MuscleSet::Extrinsic)),
+        ["formants", "off"] => one(Action::SetFormant(None)),
+        ["formants", spec] => {
+            let means = crate::acoustics::vowel_plane::reference_sets().map_err(|e| e.to_string())?;
+            one(Action::SetFormant(Some(super::vowels::parse_choice(spec, &means)?)))
+        }
+        ["plane", "on"] => one(Action::SetPlane(true)),
+        ["plane", "off"] => one(Action::SetPlane(false)),
         ["controller", c] => Controller::parse(c)
             .map(|c| vec![Action::SetController(c)])
             .ok_or_else(|| {
                 format!(
-                    "controller '{c}': expected manual, qp, feedback, feedforward or integrated"
+                    "controller '{c}': expected manual, qp, feedback, feedforward, integrated or \
+                     formants"
                 )
             }),
         ["record", "off"] => one(Action::SetRecord(None)),
@@ -86,12 +95,16 @@ pub fn parse_line(line: &str) -> std::result::Result<Vec<Action>, String> {
         ["quit"] => one(Action::Quit),
         _ => Err(format!(
             "cannot read '{line}' (actions: select U, next, prev, set U V, inc, dec, zero, \
-                 step [N], mode static|dynamic, target 1..10|a|i|u|e|o|FILE.csv|off, \
-                 muscles all|extrinsic, controller manual|qp|feedback|feedforward|integrated, \
+                 step [N], run, mode static|dynamic, target 1..10|a|i|u|e|o|FILE.csv|off, \
+                 muscles all|extrinsic, controller manual|qp|feedback|feedforward|integrated|formants, \
+                 formants F1,F2[,F3]|LABEL|SET/LABEL|off, plane on|off, \
                  acoustics on|off, perturb on|off, record FILE.rrd|off, quit)"
         )),
     }
 }
+
+/// Most steps one `run` line takes (a manual run never stops by itself).
+pub const RUN_STEPS: usize = 500;
 
 /// Wait for the worker to answer everything sent so far.
 fn settle(app: &mut App, w: &Worker) -> Result<()> {
@@ -117,7 +130,7 @@ pub fn run(path: &str, level: u32, opts: &super::Options) -> Result<()> {
         lines.push(acts);
     }
     let startup = opts.startup_actions()?;
-    let w = Worker::spawn_with(level, opts.model.clone());
+    let w = Worker::spawn_opts(level, opts);
     let mut app = App::new();
     settle(&mut app, &w)?;
     for a in startup {
@@ -137,6 +150,17 @@ pub fn run(path: &str, level: u32, opts: &super::Options) -> Result<()> {
             if app.quit {
                 return Ok(());
             }
+            // `run`: step as `r` does until the controller stops, one state per step.
+            let mut n = 0;
+            while app.running && n < RUN_STEPS {
+                for c in app.apply(Action::Step) {
+                    w.send(c);
+                }
+                settle(&mut app, &w)?;
+                writeln!(out, "{}", app.state_json()).map_err(|e| GlossaError::io("stdout", e))?;
+                n += 1;
+            }
+            app.running = false;
         }
     }
     Ok(())

@@ -30,7 +30,7 @@ fn event_loop(
     level: u32,
     opts: &super::Options,
 ) -> Result<()> {
-    let worker = Worker::spawn_with(level, opts.model.clone());
+    let worker = Worker::spawn_opts(level, opts);
     let mut app = App::new();
     app.level = level;
     let mut startup = opts.startup_actions()?;
@@ -88,7 +88,9 @@ fn event_loop(
                         Action::Quit
                             | Action::ToggleHelp
                             | Action::OpenPrompt
+                            | Action::OpenFormantPrompt
                             | Action::ClosePrompt
+                            | Action::TogglePlane
                     );
                     if app.ready() || ui_only {
                         for c in app.apply(a) {

@@ -25,8 +25,14 @@ use std::thread::JoinHandle;
 use std::time::Instant;
 
 pub use super::messages::{
-    Acoustics, Command, ControlKind, ModelStatus, QpStep, Reply, Scene, Update, MODEL_PATHS,
+    Acoustics, Command, ControlKind, FormantStep, ModelStatus, QpStep, Reply, Scene, Update,
+    VowelSpace, MODEL_PATHS,
 };
+use super::vowels::{self, VowelSpaceInput};
+use crate::acoustics::auditory::FormantTarget;
+use crate::control::auditory::{AuditoryLoop, AuditoryOptions, Plan as AuditoryPlan};
+use crate::control::target_generator::TargetGenerator;
+use crate::control::vowel_space::Sample;
 
 /// Time step of one dynamic step (s).
 pub const DT: f64 = 0.005;
@@ -50,12 +56,62 @@ impl Worker {
 
     /// Spawn with an explicit posture-model file (its feedforward mapping inside it).
     pub fn spawn_with(level: u32, model: Option<PathBuf>) -> Worker {
+        let opts = super::Options {
+            model,
+            ..Default::default()
+        };
+        Worker::spawn_opts(level, &opts)
+    }
+
+    /// Spawn with the session's options: the posture model, and the vowel space — read from
+    /// the given samples, or sampled on a thread of its own (`vowels::spawn_sampler`) while
+    /// the dashboard already runs.
+    pub fn spawn_opts(level: u32, opts: &super::Options) -> Worker {
         let (tx, crx) = channel();
         let (rtx, rx) = channel();
+        let model = opts.model.clone();
+        let mut fm = Formants::default();
+        match opts.vowel_space.clone() {
+            Some(VowelSpaceInput::Samples { source, samples }) => {
+                let _ = rtx.send(Reply::VowelSpace(vowels::space_of(&samples, &source)));
+                fm.samples = Some(samples);
+            }
+            Some(VowelSpaceInput::Report {
+                source,
+                hull,
+                tracts,
+            }) => {
+                let fixed = VowelSpace {
+                    hull,
+                    tracts,
+                    source,
+                    progress: Some((0, opts.sample_postures)),
+                    table_ready: false,
+                };
+                let _ = rtx.send(Reply::VowelSpace(fixed.clone()));
+                fm.pending = Some(vowels::spawn_sampler(
+                    opts.sample_postures,
+                    Some(fixed),
+                    rtx.clone(),
+                ));
+            }
+            None => {
+                let _ = rtx.send(Reply::VowelSpace(VowelSpace {
+                    source: "background sample".into(),
+                    progress: Some((0, opts.sample_postures)),
+                    ..Default::default()
+                }));
+                fm.pending = Some(vowels::spawn_sampler(
+                    opts.sample_postures,
+                    None,
+                    rtx.clone(),
+                ));
+            }
+        }
         let handle = std::thread::Builder::new()
             .name("glossa-sim".into())
             .spawn(move || {
-                if let Err(e) = run(level, model, &crx, &rtx) {
+                if let Err(e) = run(level, model, fm, &crx, &rtx) {
                     let _ = rtx.send(Reply::Error(e.to_string()));
                 }
             })
@@ -169,6 +225,7 @@ fn update(
         stepped,
         acoustics: st.lips.as_ref().map(|l| analyse(sim, st, l)),
         qp: None,
+        formant: None,
         recording: st
             .recorder
             .as_ref()
@@ -271,6 +328,7 @@ fn analyse(sim: &Simulator, st: &State, lips: &str) -> std::result::Result<Acous
 fn run(
     level: u32,
     model_path: Option<PathBuf>,
+    mut fm: Formants,
     rx: &Receiver<Command>,
     tx: &Sender<Reply>,
 ) -> Result<()> {
@@ -376,6 +434,17 @@ fn run(
             } => {
                 st.target = Some(*target);
                 match control_step(&mut sim, &mut st, kind, &act, &target, enabled, restart) {
+                    Ok(u) => Reply::Update(Box::new(u)),
+                    Err(e) => Reply::Error(e.to_string()),
+                }
+            }
+            Command::Formant {
+                target,
+                enabled,
+                restart,
+            } => {
+                st.plan = None;
+                match formant_step(&mut sim, &mut st, &mut fm, level, &target, enabled, restart) {
                     Ok(u) => Reply::Update(Box::new(u)),
                     Err(e) => Reply::Error(e.to_string()),
                 }
@@ -599,5 +668,130 @@ fn control_step(
         solves,
         stop,
     });
+    Ok(u)
+}
+
+/// The formant-target mode's worker state: the vowel-space samples (given, or on their way
+/// from the background sample), the target generator built from them on first use, the
+/// auditory loop's own simulator (contact on, as `glossa reach --formants`) with its rest
+/// state and extractor, and the loop in progress.
+#[derive(Default)]
+struct Formants {
+    samples: Option<Vec<Sample>>,
+    pending: Option<Receiver<Vec<Sample>>>,
+    generator: Option<TargetGenerator>,
+    sim: Option<(Simulator, Vec<f64>, Extractor)>,
+    auditory: Option<AuditoryLoop>,
+}
+
+/// One auditory iteration toward `target`: on `restart` the generator's first guess reached
+/// from rest (`AuditoryLoop::start`), else one correction (`AuditoryLoop::step`), on the
+/// loop's own simulator. The state shown is the loop's accepted one; the dashboard's simulator
+/// takes its configuration too, so manual stepping goes on from there. The first call waits
+/// for the background sample if it has not finished, then builds the generator.
+fn formant_step(
+    sim: &mut Simulator,
+    st: &mut State,
+    fm: &mut Formants,
+    level: u32,
+    target: &FormantTarget,
+    enabled: [bool; N_UNITS],
+    restart: bool,
+) -> Result<Update> {
+    let t = Instant::now();
+    if level != 1 {
+        return Err(GlossaError::Invalid(format!(
+            "formant mode: the auditory loop runs at mesh level 1 (the posture model's), not \
+             {level}; start with --level 1"
+        )));
+    }
+    let Some(pm) = st.pm.as_ref() else {
+        return Err(GlossaError::Invalid(
+            "formant mode needs a posture model: run `glossa demo` first (or start with \
+             --model FILE)"
+                .into(),
+        ));
+    };
+    if fm.generator.is_none() {
+        let samples = match (fm.samples.take(), fm.pending.take()) {
+            (Some(s), _) => s,
+            (None, Some(rx)) => rx.recv().map_err(|_| {
+                GlossaError::Solver("the background vowel-space sample failed".into())
+            })?,
+            (None, None) => {
+                return Err(GlossaError::Invalid(
+                    "formant mode: no vowel-space table (start with --vowel-space PATH)".into(),
+                ))
+            }
+        };
+        fm.generator = Some(TargetGenerator::new(&samples, pm)?);
+    }
+    if fm.sim.is_none() {
+        let mut s = crate::cli::reach::reach_simulator([true; N_UNITS], None)?;
+        let zero = [0.0; N_UNITS];
+        crate::control::settle(&mut s, &zero, &zero)?;
+        pm.check_rest(&s.posture(), 1e-3)?;
+        let rest = s.q.clone();
+        let ext = Extractor::new(&s.model);
+        fm.sim = Some((s, rest, ext));
+    }
+    let (fsim, rest_q, ext) = fm.sim.as_mut().expect("formant simulator");
+    let plan = AuditoryPlan {
+        pm,
+        generator: fm.generator.as_ref().expect("target generator"),
+        mapping: None,
+    };
+    let fresh = restart || fm.auditory.is_none();
+    let solves_before = if fresh {
+        0
+    } else {
+        fm.auditory.as_ref().map_or(0, |l| l.solves())
+    };
+    if fresh {
+        fm.auditory = None;
+        let mut opts = AuditoryOptions::default();
+        opts.feedback.reach.enabled = enabled;
+        fm.auditory = Some(AuditoryLoop::start(
+            fsim, rest_q, ext, &plan, target, &opts,
+        )?);
+    } else if let Some(l) = fm.auditory.as_mut() {
+        l.step(fsim, ext, &plan)?;
+    }
+    let l = fm.auditory.as_ref().expect("auditory loop");
+    let last = l.steps().last().expect("the first reach is a step");
+    let a = l.activations();
+    let target_posture = pm.reconstruct(&l.target_coords());
+    let stop = l.stop_reason().map(|s| s.as_str().to_string());
+    let solves = l.solves() - solves_before;
+    let formant = FormantStep {
+        target_hz: l.target().hz.clone(),
+        iteration: l.iterations(),
+        accepted: last.accepted,
+        formants_hz: l.formants_hz(),
+        candidate_hz: last.formants_hz,
+        error_pct: l.target().error_pct(&l.formants_hz()),
+        cost: l.cost(),
+        candidate_cost: last.cost,
+        lips: l.lips(),
+        target_posture,
+        stop: stop.clone(),
+    };
+    // The dashboard's simulator follows (same mesh; it has no contact, so its next solve
+    // settles from here without it).
+    if sim.q.len() == fsim.q.len() {
+        sim.q.clone_from(&fsim.q);
+    }
+    st.dyn_state = None;
+    st.target = Some(target_posture);
+    st.last_act = a;
+    let ms = t.elapsed().as_secs_f64() * 1e3;
+    let mut u = update(fsim, st, &a, (0, None, ms), true);
+    u.qp = Some(QpStep {
+        activations: a,
+        accepted: last.accepted,
+        solves,
+        stop,
+    });
+    u.formant = Some(formant);
     Ok(u)
 }

@@ -15,13 +15,13 @@ fn tmp(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(name)
 }
 
-fn write(name: &str, text: &str) -> PathBuf {
+pub(crate) fn write(name: &str, text: &str) -> PathBuf {
     let p = tmp(name);
     std::fs::write(&p, text).unwrap();
     p
 }
 
-fn script(args: &[&str]) -> (Option<i32>, Vec<serde_json::Value>, String) {
+pub(crate) fn script(args: &[&str]) -> (Option<i32>, Vec<serde_json::Value>, String) {
     let out = Command::new(env!("CARGO_BIN_EXE_glossa"))
         .arg("tui")
         .args(args)
@@ -40,7 +40,7 @@ fn script(args: &[&str]) -> (Option<i32>, Vec<serde_json::Value>, String) {
 }
 
 /// A small posture model (150 records) and its network, written once per test binary.
-fn small_model() -> PathBuf {
+pub(crate) fn small_model() -> PathBuf {
     let path = tmp("tui-model-n150.json");
     if path.exists() {
         return path;

@@ -115,7 +115,14 @@ fn tui_bad_script_names_file_and_line() {
 fn tui_keys_controller_and_acoustics() {
     let mut app = App::new();
     use glossa::tui::app::Controller as C;
-    for c in [C::Qp, C::Feedback, C::Feedforward, C::Integrated, C::Manual] {
+    for c in [
+        C::Qp,
+        C::Feedback,
+        C::Feedforward,
+        C::Integrated,
+        C::Formants,
+        C::Manual,
+    ] {
         press(&mut app, KeyCode::Char('c'));
         assert_eq!(app.controller, c);
     }

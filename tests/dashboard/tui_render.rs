@@ -10,7 +10,7 @@ use ratatui::Terminal;
 use std::time::Instant;
 
 /// An app as the worker would leave it after start-up, without solving (fast).
-fn app() -> App {
+pub(crate) fn app() -> App {
     let model = Model::default_model(1).unwrap();
     let scene = Scene::from_model(&model);
     let sim = Simulator::new(model, &EffectOptions::default());
@@ -35,6 +35,7 @@ fn app() -> App {
             stepped: false,
             acoustics: None,
             qp: None,
+            formant: None,
             recording: None,
         }),
         level: 1,
@@ -43,7 +44,7 @@ fn app() -> App {
     app
 }
 
-fn screen(app: &App, w: u16, h: u16, f: impl Fn(&mut ratatui::Frame, &App)) -> String {
+pub(crate) fn screen(app: &App, w: u16, h: u16, f: impl Fn(&mut ratatui::Frame, &App)) -> String {
     let mut t = Terminal::new(TestBackend::new(w, h)).unwrap();
     t.draw(|fr| f(fr, app)).unwrap();
     let buf = t.backend().buffer();

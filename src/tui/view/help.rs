@@ -16,6 +16,9 @@ pub fn render(f: &mut Frame, area: Rect, _app: &App) {
     lines.push(Line::raw(
         " Targets 1-5 are demo gestures (activation patterns), 6-10 the vowels, 11 a file (T).",
     ));
+    lines.push(Line::raw(
+        " Formant targets: f cycles the means of data/vowels/means.toml; space = one iteration.",
+    ));
     f.render_widget(Clear, area);
     f.render_widget(
         Paragraph::new(lines).block(Block::bordered().title(" keys (? closes) ")),

@@ -1,5 +1,6 @@
 //! Panel 1: the midsagittal view — vocal-tract walls, the rotated jaw, the rest tongue (dotted),
-//! the current tongue through the 11 posture points, the incisor, and the target when set.
+//! the current tongue through the 11 posture points, the incisor, and the target when set (under the formant
+//! controller, the auditory loop's articulatory target).
 use crate::tui::app::App;
 use ratatui::layout::Rect;
 use ratatui::style::Color;
@@ -57,8 +58,7 @@ pub fn render(f: &mut Frame, area: Rect, app: &App) {
     let rest: Vec<(f64, f64)> = scene.rest_tongue.iter().map(|p| (p[0], p[1])).collect();
     let pts: Vec<(f64, f64)> = posture.iter().map(|p| (p[0], p[1])).collect();
     let target: Option<Vec<(f64, f64)>> = app
-        .target
-        .and_then(|i| app.targets.get(i))
+        .target_ref()
         .map(|t| t.0.iter().map(|p| (p[0], p[1])).collect());
     let canvas = Canvas::default()
         .block(block)

@@ -1,14 +1,15 @@
-//! Drawing: layout, the five panels, the help overlay and the too-small message. Views only
+//! Drawing: layout, the panels (the F1–F2 plane below the midsagittal view when shown), the help overlay and the too-small message. Views only
 //! read the `App`; they never touch the engine.
 pub mod acoustics;
 pub mod bars;
 pub mod distance;
 pub mod help;
 pub mod midsagittal;
+pub mod plane;
 pub mod stats;
 pub mod status;
 
-use super::app::App;
+use super::app::{App, Controller};
 use ratatui::layout::{Constraint, Layout, Rect};
 use ratatui::widgets::{Paragraph, Wrap};
 use ratatui::Frame;
@@ -38,6 +39,12 @@ pub fn draw(f: &mut Frame, app: &App) {
     .areas(area);
     let [left, right] =
         Layout::horizontal([Constraint::Percentage(55), Constraint::Percentage(45)]).areas(main);
+    // The auditory loop's details take four more lines.
+    let stats_rows = if app.controller == Controller::Formants {
+        14
+    } else {
+        12
+    };
     if app.acoustics {
         let [stats_area, dist_area, ac_area] = Layout::vertical([
             Constraint::Min(5),
@@ -50,15 +57,22 @@ pub fn draw(f: &mut Frame, app: &App) {
         acoustics::render(f, ac_area, app);
     } else {
         let [stats_area, dist_area] =
-            Layout::vertical([Constraint::Length(12), Constraint::Min(5)]).areas(right);
+            Layout::vertical([Constraint::Length(stats_rows), Constraint::Min(5)]).areas(right);
         stats::render(f, stats_area, app);
         distance::render(f, dist_area, app);
     }
-    midsagittal::render(f, left, app);
+    if app.show_plane {
+        let [mid, plane_area] =
+            Layout::vertical([Constraint::Percentage(50), Constraint::Percentage(50)]).areas(left);
+        midsagittal::render(f, mid, app);
+        plane::render(f, plane_area, app);
+    } else {
+        midsagittal::render(f, left, app);
+    }
     bars::render(f, bars_area, app);
     status::render(f, status_area, app);
     if app.show_help {
-        help::render(f, centered(area, 80, 23), app);
+        help::render(f, centered(area, 80, 27), app);
     }
 }
 

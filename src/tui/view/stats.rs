@@ -100,7 +100,9 @@ fn controller_lines(app: &App, ms: Option<f64>) -> Vec<Line<'static>> {
         },
         y,
     )];
-    if app.qp_iterations > 0 {
+    if c == Controller::Formants {
+        v.extend(formant_lines(app));
+    } else if app.qp_iterations > 0 {
         let dd = app
             .ctl_last
             .map(|(b, a)| format!("  D {b:.3} → {a:.3} cm"))
@@ -138,4 +140,83 @@ fn controller_lines(app: &App, ms: Option<f64>) -> Vec<Line<'static>> {
         }
     }
     v
+}
+
+/// The auditory loop's details: iterations, solves, accepted / rejected, the target, the
+/// accepted formants and their error, the lip tube and the stop rule.
+fn formant_lines(app: &App) -> Vec<Line<'static>> {
+    let y = Style::new().fg(Color::Yellow);
+    let tol = crate::acoustics::auditory::TOLERANCE_PCT;
+    let mut v = Vec::new();
+    let hz = |f: &[f64]| {
+        f.iter()
+            .map(|x| format!("{x:.0}"))
+            .collect::<Vec<_>>()
+            .join(",")
+    };
+    match (&app.formant_target, &app.formant) {
+        (None, _) => v.push(Line::styled(
+            "  no formant target: f picks a vowel mean, F types F1,F2",
+            y,
+        )),
+        (Some(c), None) => v.push(Line::styled(
+            format!(
+                "  target {} ({} Hz); space: first guess reached from rest",
+                c.label,
+                hz(&c.target.hz)
+            ),
+            y,
+        )),
+        (Some(c), Some(fs)) => {
+            let n = fs.target_hz.len();
+            let errs: Vec<String> = fs.error_pct.iter().map(|e| format!("{e:+.1} %")).collect();
+            v.push(Line::styled(
+                format!(
+                    "  {} → {} Hz  err {}",
+                    hz(&c.target.hz),
+                    hz(&fs.formants_hz[..n]),
+                    errs.join(" ")
+                ),
+                y,
+            ));
+            v.push(Line::styled(
+                format!(
+                    "  solves {}  acc {}  rej {}  lips {:.2} cm² × {:.2} cm",
+                    app.ctl_solves,
+                    app.ctl_accepted,
+                    app.ctl_rejected,
+                    fs.lips.area_cm2,
+                    fs.lips.length_cm
+                ),
+                y,
+            ));
+            v.push(Line::styled(
+                format!(
+                    "  stop: {} (tol {tol} % per formant)",
+                    fs.stop.as_deref().unwrap_or("not yet")
+                ),
+                y,
+            ));
+        }
+    }
+    v.push(Line::styled(format!("  {}", vowel_space_line(app)), y));
+    v
+}
+
+/// Where the F1–F2 panel's hull and the loop's table come from, and how far the background
+/// sample is.
+pub fn vowel_space_line(app: &App) -> String {
+    let vs = &app.vowel_space;
+    let table = if vs.table_ready {
+        "table ready"
+    } else {
+        "table pending (the first step waits for it)"
+    };
+    match vs.progress {
+        Some((d, n)) if d < n => format!(
+            "vowel space: {}, {d}/{n} postures, {} tracts; {table}",
+            vs.source, vs.tracts
+        ),
+        _ => format!("vowel space: {} ({} tracts); {table}", vs.source, vs.tracts),
+    }
 }

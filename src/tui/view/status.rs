@@ -1,5 +1,5 @@
 //! Panel 5: one status line — mode, run state, perturbation, errors and the key hints.
-use crate::tui::app::{App, Controller};
+use crate::tui::app::{App, Controller, PromptKind};
 use crate::tui::keys::HINTS;
 use ratatui::layout::Rect;
 use ratatui::style::{Color, Style};
@@ -42,7 +42,14 @@ pub fn render(f: &mut Frame, area: Rect, app: &App) {
     ];
     if let Some(buf) = &app.prompt {
         spans.push(Span::styled(
-            format!(" target file: {buf}▏ (Enter loads, Esc cancels) "),
+            match app.prompt_kind {
+                PromptKind::TargetFile => {
+                    format!(" target file: {buf}▏ (Enter loads, Esc cancels) ")
+                }
+                PromptKind::Formants => format!(
+                    " formant target F1,F2[,F3] Hz or vowel: {buf}▏ (Enter sets, Esc cancels) "
+                ),
+            },
             Style::new().fg(Color::Black).bg(Color::Yellow),
         ));
         f.render_widget(Paragraph::new(Line::from(spans)), area);
