@@ -1,10 +1,16 @@
 //! `glossa run SCENE`: run one scene file (data/scenes/*.toml) and print its summary, or with
 //! `--json` one object in the shape of `glossa simulate --json` plus what the scene built.
+use crate::acoustics::area3d::TractAreas;
 use crate::error::Result;
-use crate::muscle::units::UNIT_NAMES;
-use crate::scene::{self, runner, Mode};
+use crate::muscle::units::N_UNITS;
+use crate::posture::N_POINTS;
+use crate::scene::runner::StepRecord;
+use crate::scene::{self, runner, Mode, Scene};
+use crate::sim::Simulator;
+use crate::system::EffectStats;
 use clap::Args;
-use serde_json::json;
+use serde::Serialize;
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 /// Run a scene file: its model, effects, activation schedule, solver and outputs.
@@ -22,6 +28,67 @@ pub struct RunArgs {
     /// (`--record` overrides the scene's `[outputs] recording`.)
     #[command(flatten)]
     pub rec: crate::record::RecordArgs,
+}
+
+/// What `glossa run --json` prints: the shape of `glossa simulate --json` plus what the scene
+/// built.
+#[derive(Serialize)]
+pub struct RunReport {
+    /// The scene file's name.
+    pub scene: String,
+    /// The 12 posture points at the end (cm).
+    pub posture_cm: [[f64; 2]; N_POINTS],
+    /// Jaw opening angle at the end (°).
+    pub jaw_angle_deg: f64,
+    /// Iterations, residual and wall time of the run.
+    pub solver: RunSolver,
+    /// `static` or `dynamic`.
+    pub mode: &'static str,
+    /// The scene's mesh level, if it names one.
+    pub level: Option<u32>,
+    /// Simulated end time (s).
+    pub time_s: f64,
+    /// The activations at the end, by unit name.
+    pub activations: BTreeMap<String, f64>,
+    /// Every effect the run built, with its calls, time and read-outs.
+    pub effects: Vec<EffectStats>,
+    /// Outputs the scene asks for that this build cannot give.
+    pub outputs_not_available: Vec<&'static str>,
+    /// Dynamic runs: every step.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub steps: Option<Vec<StepRecord>>,
+    /// `[outputs] area_function`: [distance of the section centre from the glottis (cm), area
+    /// (cm²)] per section.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub area_function: Option<Vec<[f64; 2]>>,
+    /// `[outputs] acoustics`: F1–F4 with the neutral lip tube (Hz).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub formants_hz: Option<Vec<f64>>,
+    /// Their −3 dB bandwidths (Hz).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub bandwidths_hz: Option<Vec<f64>>,
+    /// For the text printer.
+    #[serde(skip)]
+    text: TextOnly,
+}
+
+/// The solver figures of [`RunReport`].
+#[derive(Serialize)]
+pub struct RunSolver {
+    /// Newton iterations (summed over the steps of a dynamic run).
+    pub iterations: usize,
+    /// Largest generalized force left at the end (N).
+    pub residual: f64,
+    /// Wall time of the run (ms).
+    pub wall_ms: f64,
+}
+
+/// What only the text printer shows.
+struct TextOnly {
+    elements: usize,
+    act: [f64; N_UNITS],
+    /// Sections and length (cm) of the extracted tract, when the scene asks for it.
+    tract: Option<(usize, f64)>,
 }
 
 /// `glossa run`.
@@ -47,113 +114,114 @@ pub fn run(args: &RunArgs) -> Result<()> {
         }
     })?;
     crate::record::finish(rec)?;
+    let report = report(&sc, &sim, rep)?;
+    super::print_report(&report, args.json, print_text)
+}
+
+/// The report of a finished run: the final state, and the tract and formants the scene asks for
+/// (effects and outputs on demand: nothing is extracted otherwise).
+fn report(sc: &Scene, sim: &Simulator, rep: runner::RunReport) -> Result<RunReport> {
     let name = Path::new(&sc.file)
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_else(|| sc.file.clone());
-    let posture = sim.posture();
-    let mode = match sc.solver.mode {
-        Mode::Static => "static",
-        Mode::Dynamic => "dynamic",
-    };
-    let not_available = sc.outputs.not_available();
-    // Area function and formants of the final configuration, only when the scene asks (effects
-    // and outputs on demand: nothing is extracted otherwise).
     let tract = if sc.outputs.area_function || sc.outputs.acoustics {
         let ex = crate::acoustics::area3d::Extractor::new(&sim.model);
-        Some(ex.extract_sim(&sim)?)
+        Some(ex.extract_sim(sim)?)
     } else {
         None
     };
     let formants = match (&tract, sc.outputs.acoustics) {
-        (Some(t), true) => {
-            let lips =
-                crate::acoustics::area3d::neutral_lips(&crate::acoustics::LipTable::builtin()?)?;
-            let af = t
-                .area_function()?
-                .with_lips(&lips, crate::acoustics::LIP_SECTION_CM)?;
-            let f = crate::acoustics::formants(&af, &crate::acoustics::TractOptions::default());
-            Some((
-                f.iter().map(|x| x.freq_hz).collect::<Vec<_>>(),
-                f.iter().map(|x| x.bandwidth_hz).collect::<Vec<_>>(),
-            ))
-        }
+        (Some(t), true) => Some(neutral_formants(t)?),
         _ => None,
     };
-    if args.json {
-        let acts: serde_json::Map<String, serde_json::Value> = UNIT_NAMES
-            .iter()
-            .zip(rep.activations.iter())
-            .map(|(n, a)| (n.to_string(), json!(a)))
-            .collect();
-        let mut out = json!({
-            "scene": name,
-            "posture_cm": posture.0,
-            "jaw_angle_deg": sim.jaw_angle_deg(),
-            "solver": {"iterations": rep.iterations, "residual": rep.residual, "wall_ms": rep.wall_ms},
-            "mode": mode,
-            "level": sc.model.level,
-            "time_s": rep.time_s,
-            "activations": acts,
-            "effects": sim.effect_stats(),
-            "outputs_not_available": not_available,
-        });
-        if sc.solver.mode == Mode::Dynamic {
-            out["steps"] = json!(rep.steps);
-        }
-        if let (Some(t), true) = (&tract, sc.outputs.area_function) {
-            // [distance of the section centre from the glottis (cm), area (cm²)]
-            let mut at = 0.0;
-            let af: Vec<[f64; 2]> = t
-                .sections_cm()
-                .iter()
-                .map(|(len, a)| {
-                    at += len;
-                    [at - 0.5 * len, *a]
-                })
-                .collect();
-            out["area_function"] = json!(af);
-        }
-        if let Some((f, b)) = &formants {
-            out["formants_hz"] = json!(f);
-            out["bandwidths_hz"] = json!(b);
-        }
-        println!("{out}");
-        return Ok(());
-    }
+    let area = tract.as_ref().filter(|_| sc.outputs.area_function);
+    let dynamic = sc.solver.mode == Mode::Dynamic;
+    let (formants_hz, bandwidths_hz) = formants.unzip();
+    Ok(RunReport {
+        scene: name,
+        posture_cm: sim.posture().0,
+        jaw_angle_deg: sim.jaw_angle_deg(),
+        solver: RunSolver {
+            iterations: rep.iterations,
+            residual: rep.residual,
+            wall_ms: rep.wall_ms,
+        },
+        mode: if dynamic { "dynamic" } else { "static" },
+        level: sc.model.level,
+        time_s: rep.time_s,
+        activations: super::simulate::activation_map(&rep.activations),
+        effects: sim.effect_stats().to_vec(),
+        outputs_not_available: sc.outputs.not_available(),
+        steps: dynamic.then_some(rep.steps),
+        area_function: area.map(section_centres),
+        formants_hz,
+        bandwidths_hz,
+        text: TextOnly {
+            elements: sim.model.elements.len(),
+            act: rep.activations,
+            tract: area.map(|t| (t.sections_cm().len(), t.length_cm())),
+        },
+    })
+}
+
+/// Formants and bandwidths (Hz) of the tract with the neutral lip tube.
+fn neutral_formants(t: &TractAreas) -> Result<(Vec<f64>, Vec<f64>)> {
+    let lips = crate::acoustics::area3d::neutral_lips(&crate::acoustics::LipTable::builtin()?)?;
+    let af = t
+        .area_function()?
+        .with_lips(&lips, crate::acoustics::LIP_SECTION_CM)?;
+    let f = crate::acoustics::formants(&af, &crate::acoustics::TractOptions::default());
+    Ok((
+        f.iter().map(|x| x.freq_hz).collect(),
+        f.iter().map(|x| x.bandwidth_hz).collect(),
+    ))
+}
+
+/// [distance of the section centre from the glottis (cm), area (cm²)] per section.
+fn section_centres(t: &TractAreas) -> Vec<[f64; 2]> {
+    let mut at = 0.0;
+    t.sections_cm()
+        .iter()
+        .map(|(len, a)| {
+            at += len;
+            [at - 0.5 * len, *a]
+        })
+        .collect()
+}
+
+/// The text printer of `glossa run`.
+fn print_text(r: &RunReport) {
     println!(
-        "glossa run {name} — {mode}, {} elements, t = {:.4} s",
-        sim.model.elements.len(),
-        rep.time_s
+        "glossa run {} — {}, {} elements, t = {:.4} s",
+        r.scene, r.mode, r.text.elements, r.time_s
     );
-    let effects: Vec<String> = sim.effect_stats().iter().map(|e| e.name.clone()).collect();
+    let effects: Vec<&str> = r.effects.iter().map(|e| e.name.as_str()).collect();
     println!("effects: {}", effects.join(", "));
     println!(
         "activations at the end: {}",
-        super::format_activations(&rep.activations)
+        super::format_activations(&r.text.act)
     );
-    super::print_posture(&posture);
-    println!("jaw opening: {:+.3}°", sim.jaw_angle_deg());
-    if sc.solver.mode == Mode::Dynamic {
-        println!("steps: {}", rep.steps.len());
+    super::print_posture(&crate::posture::Posture(r.posture_cm));
+    println!("jaw opening: {:+.3}°", r.jaw_angle_deg);
+    if let Some(steps) = &r.steps {
+        println!("steps: {}", steps.len());
     }
     println!(
         "solver: {} iterations, residual {:.2e}, {:.1} ms",
-        rep.iterations, rep.residual, rep.wall_ms
+        r.solver.iterations, r.solver.residual, r.solver.wall_ms
     );
-    if let (Some(t), true) = (&tract, sc.outputs.area_function) {
-        println!(
-            "area function: {} sections, {:.2} cm glottis → incisors",
-            t.sections_cm().len(),
-            t.length_cm()
-        );
+    if let Some((n, len)) = r.text.tract {
+        println!("area function: {n} sections, {len:.2} cm glottis → incisors");
     }
-    if let Some((f, _)) = &formants {
+    if let Some(f) = &r.formants_hz {
         let f: Vec<String> = f.iter().map(|x| format!("{x:.0}")).collect();
         println!("formants (neutral lips): {} Hz", f.join(" / "));
     }
-    if !not_available.is_empty() {
-        println!("outputs not available yet: {}", not_available.join(", "));
+    if !r.outputs_not_available.is_empty() {
+        println!(
+            "outputs not available yet: {}",
+            r.outputs_not_available.join(", ")
+        );
     }
-    Ok(())
 }
