@@ -1,6 +1,7 @@
 //! `glossa acoustics`: formants, bandwidths and vowel audio from an area-function CSV, or from
 //! the 3D model's own area function at the equilibrium of an activation pattern (`--act`).
 use crate::acoustics::{
+    area::AreaFunction,
     area3d::{neutral_lips, Extractor, TractAreas},
     formants, read_area_csv,
     synth::SynthParams,
@@ -14,6 +15,7 @@ use crate::muscle::units::parse_activations;
 use crate::sim::Simulator;
 use crate::system::build::{ContactPair, EffectOptions};
 use clap::Args;
+use serde::Serialize;
 use std::path::PathBuf;
 
 const EXAMPLES: &str = "\
@@ -93,7 +95,97 @@ pub struct AcousticsArgs {
     pub rate: u32,
 }
 
-pub fn run(args: &AcousticsArgs) -> Result<()> {
+/// What `glossa acoustics --json` prints.
+#[derive(Serialize)]
+pub struct AcousticsReport {
+    /// F1–F4 (Hz).
+    pub formants_hz: Vec<f64>,
+    /// Their −3 dB bandwidths (Hz).
+    pub bandwidths_hz: Vec<f64>,
+    /// [distance of the section centre from the glottis (cm), area (cm²)], the areas used (after
+    /// flooring, lip tube included).
+    pub area_function: Vec<[f64; 2]>,
+    /// With --act or --target: the model's tract, lip tube and equilibrium.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub model: Option<ModelReport>,
+    /// For the text printer.
+    #[serde(skip)]
+    text: TextOnly,
+}
+
+/// The model's own tract in [`AcousticsReport`].
+#[derive(Serialize)]
+pub struct ModelReport {
+    /// Length glottis → incisors (cm).
+    pub tract_length_cm: f64,
+    /// Grid planes extracted.
+    pub sections: usize,
+    /// The lip tube appended.
+    pub lips: Option<LipsReport>,
+    /// How the model reached its state.
+    pub equilibrium: Equilibrium,
+}
+
+/// A lip tube and the vowel it is of (`neutral` for the mean tube).
+#[derive(Serialize)]
+pub struct LipsReport {
+    /// The vowel of data/lips.toml, or `neutral`.
+    pub vowel: String,
+    /// Cross-section (cm²).
+    pub area_cm2: f64,
+    /// Length (cm).
+    pub length_cm: f64,
+}
+
+/// The model's state: reached by the QP inverse (--target) or solved for a pattern (--act).
+#[derive(Serialize)]
+#[serde(untagged)]
+pub enum Equilibrium {
+    /// --target: the QP inverse's result.
+    Reached {
+        /// Always `qp`.
+        controller: &'static str,
+        /// Eq. 4.5 distance to the target (cm).
+        distance_cm: f64,
+        /// Controller iterations.
+        iterations: usize,
+        /// Why the controller stopped.
+        stop_reason: String,
+        /// Jaw opening angle (°).
+        jaw_angle_deg: f64,
+    },
+    /// --act: the static equilibrium.
+    Solved {
+        /// Whether Newton converged.
+        converged: bool,
+        /// Newton iterations.
+        iterations: usize,
+        /// Largest generalized force left (N).
+        residual: f64,
+        /// Jaw opening angle (°).
+        jaw_angle_deg: f64,
+    },
+}
+
+/// What only the text printer shows.
+struct TextOnly {
+    source: String,
+    mode: &'static str,
+    sections: usize,
+    length_cm: f64,
+    /// The model tract's narrowest section (cm²).
+    narrowest_cm2: Option<f64>,
+    /// The WAV written, with its rate, duration and f0.
+    wav: Option<(String, u32, f64, f64)>,
+}
+
+/// The model's tract and how it got there.
+struct ModelTract {
+    tract: TractAreas,
+    equilibrium: Equilibrium,
+}
+
+fn check(args: &AcousticsArgs) -> Result<()> {
     if args.rate != 16_000 && args.rate != 44_100 {
         return Err(GlossaError::Invalid(format!(
             "--rate {}: use 16000 or 44100",
@@ -105,61 +197,15 @@ pub fn run(args: &AcousticsArgs) -> Result<()> {
             "--area-csv writes the model's area function: use it with --act or --target".into(),
         ));
     }
-    let table = LipTable::builtin()?;
-    let lip_of = |v: &str| -> Result<LipTube> {
-        if v == "neutral" {
-            neutral_lips(&table)
-        } else {
-            table.get(v)
-        }
-    };
-    let (mut af, source, model) = match (&args.area_function, &args.act) {
-        (Some(path), _) => (read_area_csv(path)?, path.display().to_string(), None),
-        (None, None) if args.target.is_some() => {
-            let spec = args.target.as_deref().unwrap_or_default();
-            let (tract, solver) = target_tract(spec)?;
-            if let Some(out) = &args.area_csv {
-                std::fs::write(out, tract.to_csv()).map_err(|e| {
-                    GlossaError::Invalid(format!("--area-csv {}: {e}", out.display()))
-                })?;
-            }
-            (
-                tract.area_function()?,
-                format!("model reaching --target {spec}"),
-                Some((tract, solver)),
-            )
-        }
-        (None, Some(spec)) => {
-            let (tract, solver) = model_tract(spec, args.level)?;
-            if let Some(out) = &args.area_csv {
-                std::fs::write(out, tract.to_csv()).map_err(|e| {
-                    GlossaError::Invalid(format!("--area-csv {}: {e}", out.display()))
-                })?;
-            }
-            (
-                tract.area_function()?,
-                format!("model level {} at --act {spec}", args.level),
-                Some((tract, solver)),
-            )
-        }
-        (None, None) => {
-            return Err(GlossaError::Invalid(
-                "give --area-function FILE.csv or --act UNIT=V,...".into(),
-            ))
-        }
-    };
-    let vowel_target = args
-        .target
-        .as_deref()
-        .filter(|t| crate::control::targets::VOWELS.contains(t));
-    let lip_name = match (&args.lips, &model) {
-        (Some(v), _) => Some(v.as_str()),
-        (None, Some(_)) if vowel_target.is_some() => vowel_target,
-        (None, Some(_)) => Some("neutral"),
-        (None, None) => None,
-    };
-    let lip = lip_name.map(lip_of).transpose()?;
-    if let Some(l) = &lip {
+    Ok(())
+}
+
+/// `glossa acoustics`.
+pub fn run(args: &AcousticsArgs) -> Result<()> {
+    check(args)?;
+    let (mut af, source, model) = source(args)?;
+    let lips = lip_tube(args, model.is_some())?;
+    if let Some((_, l)) = &lips {
         af = af.with_lips(l, LIP_SECTION_CM)?;
     }
     let opts = TractOptions {
@@ -180,72 +226,135 @@ pub fn run(args: &AcousticsArgs) -> Result<()> {
         };
         write_wav(path, &synthesize(&af, &opts, &p)?, args.rate)?;
     }
-    if args.json {
-        let mut v = serde_json::json!({
-            "formants_hz": fm.iter().map(|f| f.freq_hz).collect::<Vec<_>>(),
-            "bandwidths_hz": fm.iter().map(|f| f.bandwidth_hz).collect::<Vec<_>>(),
-            "area_function": af.profile_cm(),
-        });
-        if let Some((tract, solver)) = &model {
-            v["model"] = serde_json::json!({
-                "tract_length_cm": tract.length_cm(),
-                "sections": tract.planes.len(),
-                "lips": lip.map(|l| serde_json::json!({"vowel": lip_name, "area_cm2": l.area_cm2, "length_cm": l.length_cm})),
-                "equilibrium": solver,
-            });
+    let text = TextOnly {
+        source,
+        mode: mode(args),
+        sections: af.sections.len(),
+        length_cm: af.length_m() * 100.0,
+        narrowest_cm2: model.as_ref().map(|m| {
+            let s = m.tract.sections_cm();
+            s.iter().map(|s| s.1).fold(f64::INFINITY, f64::min)
+        }),
+        wav: args.wav.as_ref().map(|p| {
+            let name = p.display().to_string();
+            (name, args.rate, args.duration, args.f0)
+        }),
+    };
+    let rep = AcousticsReport {
+        formants_hz: fm.iter().map(|f| f.freq_hz).collect(),
+        bandwidths_hz: fm.iter().map(|f| f.bandwidth_hz).collect(),
+        area_function: af.profile_cm(),
+        model: model.map(|m| model_report(m, lips)),
+        text,
+    };
+    super::print_report(&rep, args.json, print_text)
+}
+
+/// The area function to analyse, a label for it and, from the model, its tract.
+fn source(args: &AcousticsArgs) -> Result<(AreaFunction, String, Option<ModelTract>)> {
+    let model = match (&args.area_function, &args.target, &args.act) {
+        (Some(path), _, _) => return Ok((read_area_csv(path)?, path.display().to_string(), None)),
+        (None, Some(spec), None) => (
+            target_tract(spec)?,
+            format!("model reaching --target {spec}"),
+        ),
+        (None, None, Some(spec)) => (
+            model_tract(spec, args.level)?,
+            format!("model level {} at --act {spec}", args.level),
+        ),
+        _ => {
+            return Err(GlossaError::Invalid(
+                "give --area-function FILE.csv or --act UNIT=V,...".into(),
+            ))
         }
-        println!("{v}");
-        return Ok(());
+    };
+    let (m, label) = model;
+    if let Some(out) = &args.area_csv {
+        std::fs::write(out, m.tract.to_csv())
+            .map_err(|e| GlossaError::Invalid(format!("--area-csv {}: {e}", out.display())))?;
     }
-    let mode = match (args.lossless, args.no_radiation) {
+    Ok((m.tract.area_function()?, label, Some(m)))
+}
+
+/// The lip tube to append and its name: --lips, else for the model the target vowel's or the
+/// neutral one; none for a measured area function without --lips.
+fn lip_tube(args: &AcousticsArgs, from_model: bool) -> Result<Option<(String, LipTube)>> {
+    let vowel_target = args
+        .target
+        .as_deref()
+        .filter(|t| crate::control::targets::VOWELS.contains(t));
+    let name = match (&args.lips, from_model) {
+        (Some(v), _) => v.as_str(),
+        (None, true) => vowel_target.unwrap_or("neutral"),
+        (None, false) => return Ok(None),
+    };
+    let table = LipTable::builtin()?;
+    let tube = if name == "neutral" {
+        neutral_lips(&table)?
+    } else {
+        table.get(name)?
+    };
+    Ok(Some((name.to_string(), tube)))
+}
+
+fn model_report(m: ModelTract, lips: Option<(String, LipTube)>) -> ModelReport {
+    ModelReport {
+        tract_length_cm: m.tract.length_cm(),
+        sections: m.tract.planes.len(),
+        lips: lips.map(|(name, l)| LipsReport {
+            vowel: name,
+            area_cm2: l.area_cm2,
+            length_cm: l.length_cm,
+        }),
+        equilibrium: m.equilibrium,
+    }
+}
+
+/// The losses and the lip end, as the text report names them.
+fn mode(args: &AcousticsArgs) -> &'static str {
+    match (args.lossless, args.no_radiation) {
         (false, false) => "walls + viscous + thermal losses, lip radiation",
         (false, true) => "walls + viscous + thermal losses, ideal open end",
         (true, false) => "lossless tube, lip radiation",
         (true, true) => "lossless tube, ideal open end",
-    };
+    }
+}
+
+/// The text printer of `glossa acoustics`: the source, the model's tract, the formant table.
+fn print_text(r: &AcousticsReport) {
+    let t = &r.text;
     println!(
-        "{source}: {} sections, {:.2} cm; {mode}",
-        af.sections.len(),
-        af.length_m() * 100.0
+        "{}: {} sections, {:.2} cm; {}",
+        t.source, t.sections, t.length_cm, t.mode
     );
-    if let (Some((tract, _)), Some(l)) = (&model, &lip) {
-        println!(
-            "model tract glottis -> incisors {:.2} cm in {} sections, narrowest {:.2} cm²; lip tube {} ({:.2} cm², {:.2} cm)",
-            tract.length_cm(),
-            tract.planes.len(),
-            tract.sections_cm().iter().map(|s| s.1).fold(f64::INFINITY, f64::min),
-            lip_name.unwrap_or("neutral"),
-            l.area_cm2,
-            l.length_cm
-        );
+    if let (Some(m), Some(narrowest)) = (&r.model, t.narrowest_cm2) {
+        if let Some(l) = &m.lips {
+            println!(
+                "model tract glottis -> incisors {:.2} cm in {} sections, narrowest {:.2} cm²; lip tube {} ({:.2} cm², {:.2} cm)",
+                m.tract_length_cm,
+                m.sections,
+                narrowest,
+                l.vowel,
+                l.area_cm2,
+                l.length_cm
+            );
+        }
     }
     println!("formant  frequency_Hz  bandwidth_Hz");
-    for (i, f) in fm.iter().enumerate() {
-        println!(
-            "F{:<7} {:>12.1}  {:>12.1}",
-            i + 1,
-            f.freq_hz,
-            f.bandwidth_hz
-        );
+    for (i, (f, b)) in r.formants_hz.iter().zip(&r.bandwidths_hz).enumerate() {
+        println!("F{:<7} {:>12.1}  {:>12.1}", i + 1, f, b);
     }
-    if fm.is_empty() {
+    if r.formants_hz.is_empty() {
         println!("(no resonance peak below 5 kHz)");
     }
-    if let Some(path) = &args.wav {
-        println!(
-            "wrote {} ({} Hz, {} s, f0 {} Hz)",
-            path.display(),
-            args.rate,
-            args.duration,
-            args.f0
-        );
+    if let Some((path, rate, duration, f0)) = &t.wav {
+        println!("wrote {path} ({rate} Hz, {duration} s, f0 {f0} Hz)");
     }
-    Ok(())
 }
 
 /// The model's static equilibrium for `spec` (contact on, from rest) and its area function.
 /// Reach the target with the QP inverse (no posture model needed), then extract the tract.
-fn target_tract(spec: &str) -> Result<(TractAreas, serde_json::Value)> {
+fn target_tract(spec: &str) -> Result<ModelTract> {
     let target = crate::control::targets::load_target(spec)?;
     let mut sim = crate::cli::reach::reach_simulator([true; crate::muscle::units::N_UNITS], None)?;
     let zero = [0.0; crate::muscle::units::N_UNITS];
@@ -257,17 +366,18 @@ fn target_tract(spec: &str) -> Result<(TractAreas, serde_json::Value)> {
         &crate::control::qp::QpOptions::default(),
     )?;
     let tract = Extractor::new(&sim.model).extract_sim(&sim)?;
-    let solver = serde_json::json!({
-        "controller": "qp",
-        "distance_cm": r.distance_cm,
-        "iterations": r.iterations,
-        "stop_reason": format!("{:?}", r.stop_reason),
-        "jaw_angle_deg": sim.jaw_angle_deg(),
-    });
-    Ok((tract, solver))
+    let equilibrium = Equilibrium::Reached {
+        controller: "qp",
+        distance_cm: r.distance_cm,
+        iterations: r.iterations,
+        stop_reason: format!("{:?}", r.stop_reason),
+        jaw_angle_deg: sim.jaw_angle_deg(),
+    };
+    Ok(ModelTract { tract, equilibrium })
 }
 
-fn model_tract(spec: &str, level: u32) -> Result<(TractAreas, serde_json::Value)> {
+/// The model's static equilibrium for the pattern `spec` (contact on) and its area function.
+fn model_tract(spec: &str, level: u32) -> Result<ModelTract> {
     let act = parse_activations(spec).map_err(|m| GlossaError::Invalid(format!("--act: {m}")))?;
     let opts = EffectOptions {
         contact: ContactPair::ALL.to_vec(),
@@ -276,11 +386,11 @@ fn model_tract(spec: &str, level: u32) -> Result<(TractAreas, serde_json::Value)
     let mut sim = Simulator::new(Model::default_model(level)?, &opts);
     let st = sim.equilibrate(&act, 0.0)?;
     let tract = Extractor::new(&sim.model).extract_sim(&sim)?;
-    let solver = serde_json::json!({
-        "converged": st.converged,
-        "iterations": st.iterations,
-        "residual": st.residual,
-        "jaw_angle_deg": sim.jaw_angle_deg(),
-    });
-    Ok((tract, solver))
+    let equilibrium = Equilibrium::Solved {
+        converged: st.converged,
+        iterations: st.iterations,
+        residual: st.residual,
+        jaw_angle_deg: sim.jaw_angle_deg(),
+    };
+    Ok(ModelTract { tract, equilibrium })
 }
