@@ -7,19 +7,22 @@
 use crate::cli::default_model::default_corpus_dir;
 use crate::cli::reach::{load_named, parse_perturb, reach_simulator};
 use crate::control::adapt;
-use crate::control::ambiguity::{ambiguity, per_unit_rms};
+use crate::control::adapt::AdaptRow;
+use crate::control::ambiguity::{ambiguity, per_unit_rms, Ambiguity};
 use crate::control::feedback::FeedbackOptions;
 use crate::control::network::{split, FineTune, Network, TrainOptions};
 use crate::control::targets::load_target;
 use crate::control::ReachOptions;
 use crate::error::{GlossaError, Result};
-use crate::muscle::units::N_UNITS;
+use crate::muscle::units::{N_UNITS, UNIT_NAMES};
 use crate::posture::corpus::{read_corpus, Record};
 use crate::posture::model_file::{PostureModel, K};
 use crate::posture::pca::{from_pca_vector, DIM};
 use crate::posture::Posture;
 use clap::Args;
-use serde_json::json;
+use nalgebra::Vector3;
+use serde::Serialize;
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 /// Learn the feedforward mapping (6-D PCA target → 18 activations) from simulations.
@@ -186,6 +189,80 @@ pub fn corpus_dir(corpus: &Option<PathBuf>, model: &Option<PathBuf>) -> Result<P
     }
 }
 
+/// What `glossa learn --json` prints.
+#[derive(Serialize)]
+pub struct LearnReport {
+    /// Pairs from the converged corpus records.
+    pub n_corpus_pairs: usize,
+    /// Pairs from the feedback-loop histories.
+    pub n_feedback_pairs: usize,
+    /// Pairs in the test split.
+    pub n_test: usize,
+    /// One row per hidden size.
+    pub sizes: Vec<SizeReport>,
+    /// The hidden size kept.
+    pub kept_hidden: usize,
+    /// How ambiguous the data is: nearest-posture pairs with different patterns.
+    pub ambiguity: Ambiguity,
+    /// Per unit: the kept network's test error and the unit's spread.
+    pub per_unit: BTreeMap<String, UnitReport>,
+    /// The posture model file the mapping was stored in.
+    pub out: String,
+    /// For the text printer.
+    #[serde(skip)]
+    text: LearnText,
+}
+
+/// One hidden size's training result.
+#[derive(Serialize)]
+pub struct SizeReport {
+    /// Hidden units.
+    pub hidden: usize,
+    /// Activation RMS error on the test split.
+    pub test_rms: f64,
+    /// On the training part.
+    pub train_rms: f64,
+    /// On the validation part (early stopping).
+    pub validation_rms: f64,
+    /// Epochs run.
+    pub epochs: usize,
+    /// Training time (s).
+    pub seconds: f64,
+}
+
+/// One unit's test error in [`LearnReport`].
+#[derive(Serialize)]
+pub struct UnitReport {
+    /// The kept network's RMS error on the unit.
+    pub test_rms: f64,
+    /// The mean pattern's (the unit's spread in the test split).
+    pub sd: f64,
+}
+
+/// What only the text printer of `glossa learn` shows.
+struct LearnText {
+    seed: u64,
+    /// The ambiguity example's test and training patterns.
+    example: Option<([f64; N_UNITS], [f64; N_UNITS])>,
+}
+
+/// What `glossa learn --adapt --json` prints.
+#[derive(Serialize)]
+pub struct AdaptReport {
+    /// The perturbation adapted to.
+    pub condition: String,
+    /// Feedback-loop pairs the adaptation learned from.
+    pub pairs: usize,
+    /// Threshold of the feedback stage (cm).
+    pub threshold_cm: f64,
+    /// One row per target.
+    pub targets: Vec<AdaptRow>,
+    /// Wall time of the experiment (s).
+    pub seconds: f64,
+    /// The posture model file the adapted mapping was stored in.
+    pub model: String,
+}
+
 /// `glossa learn`.
 pub fn run(args: &LearnArgs) -> Result<()> {
     if let Some(cond) = &args.adapt {
@@ -216,6 +293,28 @@ pub fn run(args: &LearnArgs) -> Result<()> {
             .min_by(|&a, &b| results[a].test_rms.total_cmp(&results[b].test_rms))
             .unwrap(),
     };
+    let net = results[pick].net.clone();
+    let rep = learn_report(args, &corpus, extra.len(), &results, &test, &net);
+    pm.set_feedforward(net);
+    let out = args.out.clone().unwrap_or(model_path);
+    pm.save(&out)?;
+    let rep = LearnReport {
+        out: out.display().to_string(),
+        ..rep
+    };
+    super::print_report(&rep, args.json, print_learn)
+}
+
+/// The report of a training: the sizes compared, the data's ambiguity and the kept network's
+/// per-unit error (`out` is filled in once the model is saved).
+fn learn_report(
+    args: &LearnArgs,
+    corpus: &[Pair],
+    n_extra: usize,
+    results: &[Trained],
+    test: &[Pair],
+    net: &Network,
+) -> LearnReport {
     // How ambiguous the data is: nearest-posture pairs with different patterns (notes).
     let (tr, te) = split(corpus.len(), 0.3, args.seed);
     let pa = |idx: &[usize]| -> Vec<(Posture, [f64; N_UNITS])> {
@@ -225,122 +324,96 @@ pub fn run(args: &LearnArgs) -> Result<()> {
     };
     let (train_pa, test_pa) = (pa(&tr), pa(&te));
     let amb = ambiguity(&train_pa, &test_pa, 0.02);
-    let net = results[pick].net.clone();
-    // Per unit: the kept network's test error, and the mean pattern's (the unit's spread).
+    let example = amb
+        .example
+        .map(|(i, j, _, _)| (test_pa[i].1, train_pa[j].1));
+    LearnReport {
+        n_corpus_pairs: corpus.len(),
+        n_feedback_pairs: n_extra,
+        n_test: test.len(),
+        sizes: results.iter().map(size_report).collect(),
+        kept_hidden: net.hidden,
+        ambiguity: amb,
+        per_unit: per_unit(test, net),
+        out: String::new(),
+        text: LearnText {
+            seed: args.seed,
+            example,
+        },
+    }
+}
+
+fn size_report(r: &Trained) -> SizeReport {
+    SizeReport {
+        hidden: r.net.hidden,
+        test_rms: r.test_rms,
+        train_rms: r.net.report.train_rms,
+        validation_rms: r.net.report.validation_rms,
+        epochs: r.net.report.epochs_run,
+        seconds: r.net.report.seconds,
+    }
+}
+
+/// Per unit: the network's test error, and the mean pattern's (the unit's spread).
+fn per_unit(test: &[Pair], net: &Network) -> BTreeMap<String, UnitReport> {
     let truth: Vec<[f64; N_UNITS]> = test.iter().map(|p| p.act).collect();
     let pred: Vec<[f64; N_UNITS]> = test.iter().map(|p| net.predict(&p.coords)).collect();
     let mean: [f64; N_UNITS] =
         std::array::from_fn(|u| truth.iter().map(|t| t[u]).sum::<f64>() / truth.len() as f64);
     let unit_rms = per_unit_rms(&pred, &truth);
     let unit_sd = per_unit_rms(&vec![mean; truth.len()], &truth);
-    let units: serde_json::Map<String, serde_json::Value> = crate::muscle::units::UNIT_NAMES
+    UNIT_NAMES
         .iter()
         .enumerate()
         .map(|(u, n)| {
-            (
-                n.to_string(),
-                json!({"test_rms": unit_rms[u], "sd": unit_sd[u]}),
-            )
+            let r = UnitReport {
+                test_rms: unit_rms[u],
+                sd: unit_sd[u],
+            };
+            (n.to_string(), r)
         })
-        .collect();
-    pm.set_feedforward(net.clone());
-    let out = args.out.clone().unwrap_or_else(|| model_path.clone());
-    pm.save(&out)?;
-    if args.json {
-        let rows: Vec<_> = results
-            .iter()
-            .map(|r| {
-                json!({
-                    "hidden": r.net.hidden,
-                    "test_rms": r.test_rms,
-                    "train_rms": r.net.report.train_rms,
-                    "validation_rms": r.net.report.validation_rms,
-                    "epochs": r.net.report.epochs_run,
-                    "seconds": r.net.report.seconds,
-                })
-            })
-            .collect();
+        .collect()
+}
+
+/// The text printer of `glossa learn`.
+fn print_learn(r: &LearnReport) {
+    println!(
+        "{} corpus pairs + {} feedback pairs; test split {} (30%, seed {})",
+        r.n_corpus_pairs, r.n_feedback_pairs, r.n_test, r.text.seed
+    );
+    println!("  H   test RMS  train RMS  epochs  seconds");
+    for s in &r.sizes {
         println!(
-            "{}",
-            json!({
-                "n_corpus_pairs": corpus.len(),
-                "n_feedback_pairs": extra.len(),
-                "n_test": test.len(),
-                "sizes": rows,
-                "kept_hidden": net.hidden,
-                "ambiguity": amb,
-                "per_unit": units,
-                "out": out.display().to_string(),
-            })
-        );
-    } else {
-        println!(
-            "{} corpus pairs + {} feedback pairs; test split {} (30%, seed {})",
-            corpus.len(),
-            extra.len(),
-            test.len(),
-            args.seed
-        );
-        println!("  H   test RMS  train RMS  epochs  seconds");
-        for r in &results {
-            println!(
-                "{:3}   {:.5}    {:.5}   {:5}  {:7.2}",
-                r.net.hidden,
-                r.test_rms,
-                r.net.report.train_rms,
-                r.net.report.epochs_run,
-                r.net.report.seconds
-            );
-        }
-        println!(
-            "nearest training posture of each test posture: mean D {:.4} cm, activation RMS {:.4}; {} within {} cm, activation RMS {:.4}",
-            amb.nn_distance_cm, amb.nn_activation_rms, amb.n_close, amb.close_cm, amb.close_activation_rms
-        );
-        println!(
-            "per-unit test RMS of H = {} (spread of the unit in the test split):",
-            net.hidden
-        );
-        for (u, n) in crate::muscle::units::UNIT_NAMES.iter().enumerate() {
-            println!("  {n:4} {:.4} ({:.4})", unit_rms[u], unit_sd[u]);
-        }
-        if let Some((i, j, d, e)) = amb.example {
-            println!("  e.g. D = {d:.4} cm, activation RMS {e:.4}:");
-            println!(
-                "    test  {}",
-                crate::cli::format_activations(&test_pa[i].1)
-            );
-            println!(
-                "    train {}",
-                crate::cli::format_activations(&train_pa[j].1)
-            );
-        }
-        println!(
-            "kept H = {} → mapping stored in {}",
-            net.hidden,
-            out.display()
+            "{:3}   {:.5}    {:.5}   {:5}  {:7.2}",
+            s.hidden, s.test_rms, s.train_rms, s.epochs, s.seconds
         );
     }
-    Ok(())
+    let amb = &r.ambiguity;
+    println!(
+        "nearest training posture of each test posture: mean D {:.4} cm, activation RMS {:.4}; {} within {} cm, activation RMS {:.4}",
+        amb.nn_distance_cm, amb.nn_activation_rms, amb.n_close, amb.close_cm, amb.close_activation_rms
+    );
+    println!(
+        "per-unit test RMS of H = {} (spread of the unit in the test split):",
+        r.kept_hidden
+    );
+    for n in UNIT_NAMES {
+        if let Some(u) = r.per_unit.get(n) {
+            println!("  {n:4} {:.4} ({:.4})", u.test_rms, u.sd);
+        }
+    }
+    if let (Some((_, _, d, e)), Some((test, train))) = (amb.example, &r.text.example) {
+        println!("  e.g. D = {d:.4} cm, activation RMS {e:.4}:");
+        println!("    test  {}", crate::cli::format_activations(test));
+        println!("    train {}", crate::cli::format_activations(train));
+    }
+    println!("kept H = {} → mapping stored in {}", r.kept_hidden, r.out);
 }
 
 /// `glossa learn --adapt COND`: the adaptation experiment (see [`adapt::experiment`]).
 fn run_adapt(args: &LearnArgs, cond: &str) -> Result<()> {
-    if !(args.threshold > 0.0) || !args.threshold.is_finite() {
-        return Err(GlossaError::Invalid(format!(
-            "--threshold {}: must be a positive number of cm",
-            args.threshold
-        )));
-    }
-    let force = parse_perturb(cond)?;
+    let (force, targets) = adapt_request(args, cond)?;
     let condition = adapt::condition(&force);
-    let targets = args
-        .targets
-        .iter()
-        .map(|t| Ok((t.clone(), load_target(t)?)))
-        .collect::<Result<Vec<_>>>()?;
-    if targets.is_empty() {
-        return Err(GlossaError::Invalid("--targets: none given".into()));
-    }
     let (model_path, mut pm) = load_named(args.model.as_deref(), args.model.is_none())?;
     let name = model_path.display().to_string();
     let base = pm.feedforward(&name)?.clone();
@@ -353,12 +426,6 @@ fn run_adapt(args: &LearnArgs, cond: &str) -> Result<()> {
         },
         ..Default::default()
     };
-    if !(args.anchor >= 0.0) || !args.anchor.is_finite() {
-        return Err(GlossaError::Invalid(format!(
-            "--anchor {}: must be a non-negative number",
-            args.anchor
-        )));
-    }
     let tune = FineTune {
         seed: args.seed,
         anchor: args.anchor,
@@ -375,52 +442,79 @@ fn run_adapt(args: &LearnArgs, cond: &str) -> Result<()> {
         &fb,
         &tune,
     )?;
-    let secs = t0.elapsed().as_secs_f64();
+    let seconds = t0.elapsed().as_secs_f64();
     pm.set_adapted(crate::posture::model_file::AdaptedMapping {
         condition: condition.clone(),
         pairs: n_pairs as u64,
         network: net,
     });
-    let out = args.out.clone().unwrap_or_else(|| model_path.clone());
+    let out = args.out.clone().unwrap_or(model_path);
     pm.save(&out)?;
-    if args.json {
-        println!(
-            "{}",
-            json!({
-                "condition": condition,
-                "pairs": n_pairs,
-                "threshold_cm": args.threshold,
-                "targets": rows,
-                "seconds": secs,
-                "model": out.display().to_string(),
-            })
-        );
-    } else {
-        println!(
-            "adaptation to {condition}: {n_pairs} feedback-loop pairs from {} targets (TH {} cm), {secs:.1} s",
-            rows.len(),
+    let rep = AdaptReport {
+        condition,
+        pairs: n_pairs,
+        threshold_cm: args.threshold,
+        targets: rows,
+        seconds,
+        model: out.display().to_string(),
+    };
+    super::print_report(&rep, args.json, print_adapt)
+}
+
+/// The checked request of `--adapt`: the force and the named targets.
+fn adapt_request(args: &LearnArgs, cond: &str) -> Result<(Vector3<f64>, Vec<(String, Posture)>)> {
+    if !(args.threshold > 0.0) || !args.threshold.is_finite() {
+        return Err(GlossaError::Invalid(format!(
+            "--threshold {}: must be a positive number of cm",
             args.threshold
-        );
+        )));
+    }
+    if !(args.anchor >= 0.0) || !args.anchor.is_finite() {
+        return Err(GlossaError::Invalid(format!(
+            "--anchor {}: must be a non-negative number",
+            args.anchor
+        )));
+    }
+    let force = parse_perturb(cond)?;
+    let targets = args
+        .targets
+        .iter()
+        .map(|t| Ok((t.clone(), load_target(t)?)))
+        .collect::<Result<Vec<_>>>()?;
+    if targets.is_empty() {
+        return Err(GlossaError::Invalid("--targets: none given".into()));
+    }
+    Ok((force, targets))
+}
+
+/// The text printer of `glossa learn --adapt`.
+fn print_adapt(r: &AdaptReport) {
+    println!(
+        "adaptation to {}: {} feedback-loop pairs from {} targets (TH {} cm), {:.1} s",
+        r.condition,
+        r.pairs,
+        r.targets.len(),
+        r.threshold_cm,
+        r.seconds
+    );
+    println!(
+        "feedforward D (cm): without the force (base / practised) | under it: practised, integrated (its), adapted | adapted without it"
+    );
+    for t in &r.targets {
         println!(
-            "feedforward D (cm): without the force (base / practised) | under it: practised, integrated (its), adapted | adapted without it"
-        );
-        for r in &rows {
-            println!(
-                "{:8}  {:.4} / {:.4}  |  {:.4}  {:.4} ({:3})  {:.4}  |  {:.4}",
-                r.name,
-                r.unperturbed_base_cm,
-                r.unperturbed_practised_cm,
-                r.perturbed_before_cm,
-                r.integrated_cm,
-                r.feedback_iterations,
-                r.perturbed_after_cm,
-                r.unperturbed_adapted_cm
-            );
-        }
-        println!(
-            "adapted mapping stored in {} (used by glossa reach --perturb {condition})",
-            out.display()
+            "{:8}  {:.4} / {:.4}  |  {:.4}  {:.4} ({:3})  {:.4}  |  {:.4}",
+            t.name,
+            t.unperturbed_base_cm,
+            t.unperturbed_practised_cm,
+            t.perturbed_before_cm,
+            t.integrated_cm,
+            t.feedback_iterations,
+            t.perturbed_after_cm,
+            t.unperturbed_adapted_cm
         );
     }
-    Ok(())
+    println!(
+        "adapted mapping stored in {} (used by glossa reach --perturb {})",
+        r.model, r.condition
+    );
 }
