@@ -12,10 +12,14 @@ use crate::control::open_set::dense_targets;
 use crate::error::{GlossaError, Result};
 use crate::muscle::units::N_UNITS;
 use crate::posture::corpus::read_corpus;
+use crate::posture::model_file::PostureModel;
+use crate::posture::Posture;
+use crate::record::Recorder;
+use crate::sim::Simulator;
 use clap::{Args, ValueEnum};
-use serde_json::json;
+use serde::Serialize;
 use std::collections::HashMap;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 /// Which targets (see `control::open_set`).
@@ -86,8 +90,51 @@ pub struct EvaluateArgs {
     pub rec: crate::record::RecordArgs,
 }
 
-/// `glossa evaluate`.
-pub fn run(args: &EvaluateArgs) -> Result<()> {
+/// What `glossa evaluate --json` prints.
+#[derive(Serialize)]
+pub struct EvaluateReport {
+    /// Targets evaluated.
+    pub n_targets: usize,
+    /// Integrated control refines where D > this (cm).
+    pub threshold_cm: f64,
+    /// Targets the loop refined.
+    pub refined: usize,
+    /// The feedforward mapping alone.
+    pub feedforward: Summary,
+    /// Integrated control.
+    pub integrated: Summary,
+    /// The feedback loop from rest on the first --feedback-n targets, if run.
+    pub feedback: Option<Summary>,
+    /// Targets the feedback loop ran on.
+    pub feedback_n_targets: usize,
+    /// No control at all: each target's distance from rest.
+    pub rest: Summary,
+    /// The D distribution CSV written.
+    pub distribution_csv: String,
+    /// Its plot (SVG).
+    pub distribution_svg: String,
+    /// `open-set`, `open-set-far` or `open-set-dense`.
+    pub open_set: &'static str,
+}
+
+/// Distances (cm) and wall times (ms) per target of one controller.
+#[derive(Default)]
+struct Series {
+    d: Vec<f64>,
+    ms: Vec<f64>,
+}
+
+impl Series {
+    fn push(&mut self, d: f64, ms: f64) {
+        self.d.push(d);
+        self.ms.push(ms);
+    }
+    fn summary(&self) -> Summary {
+        Summary::of(&self.d, &self.ms)
+    }
+}
+
+fn check(args: &EvaluateArgs) -> Result<()> {
     if !(args.threshold > 0.0) || !args.threshold.is_finite() {
         return Err(GlossaError::Invalid(format!(
             "--threshold {}: must be a positive number of cm",
@@ -100,10 +147,70 @@ pub fn run(args: &EvaluateArgs) -> Result<()> {
             args.far_cm
         )));
     }
+    Ok(())
+}
+
+/// `glossa evaluate`.
+pub fn run(args: &EvaluateArgs) -> Result<()> {
+    check(args)?;
     let need_mapping = args.network.is_none() && args.model.is_none();
     let (model_path, pm) = load_named(args.model.as_deref(), need_mapping)?;
-    let name = model_path.display().to_string();
-    let net: Network = match (&args.network, &args.adapted) {
+    let net = network(args, &pm, &model_path.display().to_string())?;
+    let mut sim = reach_simulator([true; N_UNITS], None)?;
+    let rest_q = rest_state(&mut sim)?;
+    pm.check_rest(&sim.posture(), 1e-3)?;
+    let rest_p = sim.posture();
+    let targets = targets(args, &net, &mut sim, &rest_q, &rest_p)?;
+    let fb = FeedbackOptions {
+        reach: crate::control::ReachOptions {
+            threshold: args.threshold,
+            max_iterations: args.max_iterations,
+            enabled: [true; N_UNITS],
+        },
+        ..Default::default()
+    };
+    // Baseline for scale: how far each target is from the rest posture (no control at all).
+    let rest_d: Vec<f64> = targets.iter().map(|t| rest_p.distance(t)).collect();
+    let mut rec = args.rec.open(&sim)?;
+    let (ff, it, refined) =
+        integrated_all(args, &mut sim, &rest_q, &pm, &net, &targets, &fb, &mut rec)?;
+    let mut fbs = Series::default();
+    for t in targets.iter().take(args.feedback_n) {
+        let t0 = Instant::now();
+        sim.q.clone_from(&rest_q);
+        let r = feedback::reach(&mut sim, &pm, t, &[0.0; N_UNITS], &fb)?;
+        fbs.push(r.distance_cm, t0.elapsed().as_secs_f64() * 1e3);
+    }
+    crate::record::finish(rec)?;
+    let mut series: Vec<(&str, &[f64])> = vec![("feedforward", &ff.d), ("integrated", &it.d)];
+    if !fbs.d.is_empty() {
+        series.push(("feedback", &fbs.d));
+    }
+    let open_set = match args.open_set {
+        OpenSet::HeldOut => "open-set",
+        OpenSet::Far => "open-set-far",
+        OpenSet::Dense => "open-set-dense",
+    };
+    let (csv, svg) = write_distribution(args, &model_path, &series, open_set, targets.len())?;
+    let rep = EvaluateReport {
+        n_targets: targets.len(),
+        threshold_cm: args.threshold,
+        refined,
+        feedforward: ff.summary(),
+        integrated: it.summary(),
+        feedback: (!fbs.d.is_empty()).then(|| fbs.summary()),
+        feedback_n_targets: fbs.d.len(),
+        rest: Summary::of(&rest_d, &[]),
+        distribution_csv: csv.display().to_string(),
+        distribution_svg: svg.display().to_string(),
+        open_set,
+    };
+    super::print_report(&rep, args.json, print_text)
+}
+
+/// The mapping evaluated: a stand-alone network, the model's adapted one, or its feedforward.
+fn network(args: &EvaluateArgs, pm: &PostureModel, name: &str) -> Result<Network> {
+    Ok(match (&args.network, &args.adapted) {
         (Some(p), _) => {
             let n = Network::load(p)?;
             n.check_model(&pm.rest_coords)
@@ -121,15 +228,22 @@ pub fn run(args: &EvaluateArgs) -> Result<()> {
                 .network
                 .clone()
         }
-        (None, None) => pm.feedforward(&name)?.clone(),
-    };
-    let mut sim = reach_simulator([true; N_UNITS], None)?;
-    let rest_q = rest_state(&mut sim)?;
-    pm.check_rest(&sim.posture(), 1e-3)?;
-    let rest_p = sim.posture();
+        (None, None) => pm.feedforward(name)?.clone(),
+    })
+}
+
+/// The open set's targets: dense new patterns, or the network's held-out corpus records (those
+/// beyond --far-cm from rest for `far`).
+fn targets(
+    args: &EvaluateArgs,
+    net: &Network,
+    sim: &mut Simulator,
+    rest_q: &[f64],
+    rest_p: &Posture,
+) -> Result<Vec<Posture>> {
     let targets: Vec<_> = if args.open_set == OpenSet::Dense {
         let n = args.n.unwrap_or(300);
-        dense_targets(&mut sim, &rest_q, n, args.dense_seed)
+        dense_targets(sim, rest_q, n, args.dense_seed)
             .into_iter()
             .map(|(_, p)| p)
             .collect()
@@ -152,119 +266,92 @@ pub fn run(args: &EvaluateArgs) -> Result<()> {
             "no test targets: the network's held-out records are not in this corpus (or none is beyond --far-cm)".into(),
         ));
     }
-    let fb = FeedbackOptions {
-        reach: crate::control::ReachOptions {
-            threshold: args.threshold,
-            max_iterations: args.max_iterations,
-            enabled: [true; N_UNITS],
-        },
-        ..Default::default()
-    };
-    // Baseline for scale: how far each target is from the rest posture (no control at all).
-    let rest_d: Vec<f64> = targets.iter().map(|t| rest_p.distance(t)).collect();
-    let (mut ff_d, mut ff_ms, mut in_d, mut in_ms) = (vec![], vec![], vec![], vec![]);
-    let mut refined = 0;
-    let mut rec = args.rec.open(&sim)?;
+    Ok(targets)
+}
+
+/// Integrated control of every target from rest, one recording frame each: the feedforward and
+/// the integrated series, and how many targets the loop refined.
+#[allow(clippy::too_many_arguments)]
+fn integrated_all(
+    args: &EvaluateArgs,
+    sim: &mut Simulator,
+    rest_q: &[f64],
+    pm: &PostureModel,
+    net: &Network,
+    targets: &[Posture],
+    fb: &FeedbackOptions,
+    rec: &mut Option<Recorder>,
+) -> Result<(Series, Series, usize)> {
+    let (mut ff, mut it, mut refined) = (Series::default(), Series::default(), 0);
     for (k, t) in targets.iter().enumerate() {
-        let o = integrated::reach(&mut sim, &rest_q, &pm, &net, t, args.threshold, &fb)?;
+        let o = integrated::reach(sim, rest_q, pm, net, t, args.threshold, fb)?;
         if let Some(r) = rec.as_mut() {
             // The simulator holds the outcome's state unless a refinement ended worse than
             // the prediction (then re-settle the kept pattern from rest, rarely needed).
             if sim.posture().distance(&o.posture) > 1e-9 {
-                sim.q.clone_from(&rest_q);
-                crate::control::settle(&mut sim, &[0.0; N_UNITS], &o.activations)?;
+                sim.q = rest_q.to_vec();
+                crate::control::settle(sim, &[0.0; N_UNITS], &o.activations)?;
             }
             r.record(
-                crate::record::Frame::from_sim(&sim, &o.activations)
+                crate::record::Frame::from_sim(sim, &o.activations)
                     .at_iteration(k)
                     .with_target(Some(*t)),
             );
         }
-        ff_d.push(o.feedforward_cm);
-        ff_ms.push(o.feedforward_ms);
-        in_d.push(o.distance_cm);
-        in_ms.push(o.ms);
+        ff.push(o.feedforward_cm, o.feedforward_ms);
+        it.push(o.distance_cm, o.ms);
         refined += o.refined as usize;
     }
-    let (mut fb_d, mut fb_ms) = (vec![], vec![]);
-    for t in targets.iter().take(args.feedback_n) {
-        let t0 = Instant::now();
-        sim.q.clone_from(&rest_q);
-        let r = feedback::reach(&mut sim, &pm, t, &[0.0; N_UNITS], &fb)?;
-        fb_ms.push(t0.elapsed().as_secs_f64() * 1e3);
-        fb_d.push(r.distance_cm);
-    }
-    crate::record::finish(rec)?;
-    let ff = Summary::of(&ff_d, &ff_ms);
-    let it = Summary::of(&in_d, &in_ms);
-    let fbs = (!fb_d.is_empty()).then(|| Summary::of(&fb_d, &fb_ms));
-    let mut series: Vec<(&str, &[f64])> = vec![("feedforward", &ff_d), ("integrated", &in_d)];
-    if !fb_d.is_empty() {
-        series.push(("feedback", &fb_d));
-    }
-    let suffix = match args.open_set {
-        OpenSet::HeldOut => "open-set",
-        OpenSet::Far => "open-set-far",
-        OpenSet::Dense => "open-set-dense",
-    };
+    Ok((ff, it, refined))
+}
+
+/// The D distribution as CSV (--dist-csv, else beside the model) and its plot beside it.
+fn write_distribution(
+    args: &EvaluateArgs,
+    model_path: &Path,
+    series: &[(&str, &[f64])],
+    suffix: &str,
+    n_targets: usize,
+) -> Result<(PathBuf, PathBuf)> {
     let csv_path = args
         .dist_csv
         .clone()
         .unwrap_or_else(|| model_path.with_extension(format!("{suffix}.csv")));
-    std::fs::write(&csv_path, distribution_csv(&series, 0.02))
+    std::fs::write(&csv_path, distribution_csv(series, 0.02))
         .map_err(|e| GlossaError::io(csv_path.display().to_string(), e))?;
     let svg_path = csv_path.with_extension("svg");
     let title = format!(
-        "open set ({suffix}, {} targets): D after control, integrated TH = {} cm",
-        targets.len(),
+        "open set ({suffix}, {n_targets} targets): D after control, integrated TH = {} cm",
         args.threshold
     );
-    distribution_svg(&series, 0.02, &title, &svg_path)?;
-    if args.json {
+    distribution_svg(series, 0.02, &title, &svg_path)?;
+    Ok((csv_path, svg_path))
+}
+
+/// The text printer of `glossa evaluate`: one row per controller.
+fn print_text(r: &EvaluateReport) {
+    println!(
+        "{} held-out targets, TH = {} cm ({} refined by the loop)",
+        r.n_targets, r.threshold_cm, r.refined
+    );
+    println!("              ≤0.25 cm  ≤0.16 cm  mean D (cm)  ms/target");
+    let row = |name: &str, s: &Summary| {
         println!(
-            "{}",
-            json!({
-                "n_targets": targets.len(),
-                "threshold_cm": args.threshold,
-                "refined": refined,
-                "feedforward": ff,
-                "integrated": it,
-                "feedback": fbs,
-                "feedback_n_targets": fb_d.len(),
-                "rest": Summary::of(&rest_d, &[]),
-                "distribution_csv": csv_path.display().to_string(),
-                "distribution_svg": svg_path.display().to_string(),
-                "open_set": suffix,
-            })
-        );
-    } else {
-        println!(
-            "{} held-out targets, TH = {} cm ({} refined by the loop)",
-            targets.len(),
-            args.threshold,
-            refined
-        );
-        println!("              ≤0.25 cm  ≤0.16 cm  mean D (cm)  ms/target");
-        let row = |name: &str, s: &Summary| {
-            println!(
-                "{name:12}  {:7.1}%  {:7.1}%  {:11.4}  {:9.1}",
-                100.0 * s.within_0_25,
-                100.0 * s.within_0_16,
-                s.mean_cm,
-                s.ms_per_target
-            )
-        };
-        row("rest", &Summary::of(&rest_d, &[]));
-        row("feedforward", &ff);
-        row("integrated", &it);
-        if let Some(s) = &fbs {
-            row(&format!("feedback({})", fb_d.len()), s);
-        }
-        println!(
-            "distribution → {} and {}",
-            csv_path.display(),
-            svg_path.display()
-        );
+            "{name:12}  {:7.1}%  {:7.1}%  {:11.4}  {:9.1}",
+            100.0 * s.within_0_25,
+            100.0 * s.within_0_16,
+            s.mean_cm,
+            s.ms_per_target
+        )
+    };
+    row("rest", &r.rest);
+    row("feedforward", &r.feedforward);
+    row("integrated", &r.integrated);
+    if let Some(s) = &r.feedback {
+        row(&format!("feedback({})", r.feedback_n_targets), s);
     }
-    Ok(())
+    println!(
+        "distribution → {} and {}",
+        r.distribution_csv, r.distribution_svg
+    );
 }
