@@ -6,6 +6,7 @@ use crate::control::adapt;
 use crate::control::feedback::{self, FeedbackOptions};
 use crate::control::integrated;
 use crate::control::network::FineTune;
+use crate::control::network::Network;
 use crate::control::qp::{self, QpOptions};
 use crate::control::targets::load_target;
 use crate::control::{history_csv, ReachOptions, ReachResult};
@@ -13,11 +14,13 @@ use crate::error::{GlossaError, Result};
 use crate::model::Model;
 use crate::muscle::units::{unit_index, EXTRINSIC, N_UNITS, UNIT_NAMES};
 use crate::posture::model_file::{PostureModel, Tag};
+use crate::posture::{Posture, N_POINTS};
 use crate::sim::Simulator;
 use crate::system::build::{ContactPair, EffectOptions};
 use clap::{Args, ValueEnum};
 use nalgebra::Vector3;
-use serde_json::json;
+use serde::Serialize;
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -215,22 +218,80 @@ pub fn load_named(path: Option<&Path>, need_mapping: bool) -> Result<(PathBuf, P
     Ok((p.to_path_buf(), PostureModel::load(p, &tag)?))
 }
 
-/// What a reach did beyond the controller's result: the feedforward stage and the adaptation.
-struct Extra {
-    /// D of the feedforward pattern, and whether the mapping was the adapted one.
-    feedforward: Option<(f64, bool)>,
+/// What `glossa reach --json` prints.
+#[derive(Serialize)]
+pub struct ReachReport {
+    /// Eq. 4.5 distance to the target at the end (cm).
+    pub distance_cm: f64,
+    /// Largest distance of one posture point from its target (cm).
+    pub max_point_distance_cm: f64,
+    /// Controller iterations.
+    pub iterations: usize,
+    /// Static solves.
+    pub solves: usize,
+    /// The reached pattern, by unit name.
+    pub activations: BTreeMap<String, f64>,
+    /// The reached posture (cm).
+    pub posture_cm: [[f64; 2]; N_POINTS],
+    /// Jaw opening angle at the end (°).
+    pub jaw_angle_deg: f64,
+    /// Every candidate the controller simulated.
+    pub history: Vec<HistoryReport>,
+    /// Why the controller stopped (`feedforward` for the mapping alone).
+    pub stop_reason: &'static str,
+    /// `feedback`, `faithful` or `qp`.
+    pub controller: String,
+    /// `feedforward`, `feedback` or `integrated`.
+    pub mode: String,
     /// Integrated: whether the feedback stage ran.
-    refined: Option<bool>,
-    adaptation: Option<serde_json::Value>,
+    pub refined: Option<bool>,
+    /// With the mapping: D of the feedforward pattern (cm).
+    pub feedforward_cm: Option<f64>,
+    /// With the mapping: `feedforward` or the condition of the adapted mapping used.
+    pub mapping: Option<String>,
+    /// With --adapt: what the fine-tune did.
+    pub adaptation: Option<AdaptationReport>,
+    /// Wall time of the reach (ms).
+    pub wall_ms: f64,
 }
 
-pub fn run(args: &ReachArgs) -> Result<()> {
-    if let Some(path) = &args.area_function {
-        return super::reach_area::run(args, path);
-    }
-    if let Some(spec) = &args.formants {
-        return super::reach_formants::run(args, spec);
-    }
+/// One candidate of [`ReachReport`]'s history.
+#[derive(Serialize)]
+pub struct HistoryReport {
+    /// Controller iteration.
+    pub iteration: usize,
+    /// Its Eq. 4.5 distance to the target (cm).
+    pub distance_cm: f64,
+    /// Whether the controller kept it.
+    pub accepted: bool,
+}
+
+/// The fine-tune of `--adapt`.
+#[derive(Serialize)]
+pub struct AdaptationReport {
+    /// The perturbation adapted to.
+    pub condition: String,
+    /// Pairs this reach added.
+    pub new_pairs: u64,
+    /// Pairs the adapted mapping has learned from in all.
+    pub total_pairs: u64,
+    /// Feedforward D under the perturbation before the fine-tune (cm).
+    pub feedforward_before_cm: f64,
+    /// And after it (cm).
+    pub feedforward_after_cm: f64,
+    /// The posture model file it was stored in.
+    pub model: String,
+}
+
+/// The checked request of a posture reach.
+struct Request {
+    target: Posture,
+    enabled: [bool; N_UNITS],
+    force: Option<Vector3<f64>>,
+    uses_mapping: bool,
+}
+
+fn request(args: &ReachArgs) -> Result<Request> {
     if !(args.threshold > 0.0) || !args.threshold.is_finite() {
         return Err(GlossaError::Invalid(format!(
             "--threshold {}: must be a positive number of cm",
@@ -253,24 +314,94 @@ pub fn run(args: &ReachArgs) -> Result<()> {
             "--adapt: needs --mode integrated and a --perturb to adapt to".into(),
         ));
     }
-    let (model_path, mut pm) = load_named(args.model.as_deref(), uses_mapping)?;
+    Ok(Request {
+        target,
+        enabled,
+        force,
+        uses_mapping,
+    })
+}
+
+/// What a reach did beyond the controller's result: the feedforward stage and the adaptation.
+#[derive(Default)]
+struct Extra {
+    /// D of the feedforward pattern, and whether the mapping was the adapted one.
+    feedforward: Option<(f64, bool)>,
+    /// Integrated: whether the feedback stage ran.
+    refined: Option<bool>,
+    adaptation: Option<AdaptationReport>,
+}
+
+/// The posture model and the simulator a reach runs on, settled at rest.
+struct Plant {
+    model_path: PathBuf,
+    pm: PostureModel,
+    sim: Simulator,
+    rest_q: Vec<f64>,
+}
+
+/// `glossa reach`.
+pub fn run(args: &ReachArgs) -> Result<()> {
+    if let Some(path) = &args.area_function {
+        return super::reach_area::run(args, path);
+    }
+    if let Some(spec) = &args.formants {
+        return super::reach_formants::run(args, spec);
+    }
+    let req = request(args)?;
+    let (model_path, pm) = load_named(args.model.as_deref(), req.uses_mapping)?;
     let t0 = Instant::now();
-    let mut sim = reach_simulator(enabled, force)?;
+    let mut sim = reach_simulator(req.enabled, req.force)?;
     let zero = [0.0; N_UNITS];
     crate::control::settle(&mut sim, &zero, &zero)?;
     let mut rec = args.rec.open(&sim)?;
     let rest_q = sim.q.clone();
     pm.check_rest(&sim.posture(), 1e-3).or_else(|e| {
-        if force.is_some() {
+        if req.force.is_some() {
             Ok(()) // a perturbed rest legitimately differs
         } else {
             Err(e)
         }
     })?;
+    let mut plant = Plant {
+        model_path,
+        pm,
+        sim,
+        rest_q,
+    };
+    let (r, extra) = reach(args, &req, &mut plant)?;
+    let wall_ms = t0.elapsed().as_secs_f64() * 1e3;
+    if let Some(r_) = rec.as_mut() {
+        let name = args.target.as_deref().unwrap_or_default();
+        let lips = crate::control::targets::VOWELS
+            .contains(&name)
+            .then_some(name);
+        crate::record::replay::replay_reach(
+            r_,
+            &mut plant.sim,
+            &plant.rest_q,
+            &zero,
+            &r.history,
+            &req.target,
+            lips,
+            0,
+        )?;
+    }
+    crate::record::finish(rec)?;
+    if let Some(path) = &args.history_csv {
+        std::fs::write(path, history_csv(&r.history))
+            .map_err(|e| GlossaError::Invalid(format!("{}: {e}", path.display())))?;
+    }
+    let rep = report(args, &req, &plant.sim, r, extra, wall_ms);
+    super::print_report(&rep, args.json, print_text)
+}
+
+/// The controller's result, by the feedback loop or QP from rest, or through the mapping.
+fn reach(args: &ReachArgs, req: &Request, plant: &mut Plant) -> Result<(ReachResult, Extra)> {
     let ro = ReachOptions {
         threshold: args.threshold,
         max_iterations: args.max_iterations,
-        enabled,
+        enabled: req.enabled,
     };
     let fb_opts = match args.controller {
         Controller::Faithful => FeedbackOptions::faithful(ro.clone()),
@@ -279,184 +410,218 @@ pub fn run(args: &ReachArgs) -> Result<()> {
             ..Default::default()
         },
     };
-    let condition = force.as_ref().map(adapt::condition);
+    if req.uses_mapping {
+        return reach_with_mapping(args, req, plant, &fb_opts);
+    }
+    let zero = [0.0; N_UNITS];
+    let sim = &mut plant.sim;
+    let r = match args.controller {
+        Controller::Qp => qp::reach(
+            sim,
+            &req.target,
+            &zero,
+            &QpOptions {
+                reach: ro,
+                ..Default::default()
+            },
+        )?,
+        _ => feedback::reach(sim, &plant.pm, &req.target, &zero, &fb_opts)?,
+    };
+    Ok((r, Extra::default()))
+}
+
+/// The mapping's prediction (feedforward), refined by the loop where D > threshold
+/// (integrated), and with --adapt the fine-tune from the loop's pairs.
+fn reach_with_mapping(
+    args: &ReachArgs,
+    req: &Request,
+    plant: &mut Plant,
+    fb_opts: &FeedbackOptions,
+) -> Result<(ReachResult, Extra)> {
+    let condition = req.force.as_ref().map(adapt::condition);
+    let name = plant.model_path.display().to_string();
+    let (net, adapted) = plant.pm.mapping_for(&name, condition.as_deref())?;
+    let net = net.clone();
+    let Plant {
+        pm, sim, rest_q, ..
+    } = plant;
+    let o = if args.mode == Mode::Feedforward {
+        feedforward_only(sim, rest_q, pm, &net, &req.target)
+    } else {
+        integrated::reach(sim, rest_q, pm, &net, &req.target, args.threshold, fb_opts)?
+    };
     let mut extra = Extra {
-        feedforward: None,
-        refined: None,
+        feedforward: Some((o.feedforward_cm, adapted)),
+        refined: (args.mode == Mode::Integrated).then_some(o.refined),
         adaptation: None,
     };
-    let r: ReachResult = if uses_mapping {
-        let name = model_path.display().to_string();
-        let (net, adapted) = pm.mapping_for(&name, condition.as_deref())?;
-        let net = net.clone();
-        let o = if args.mode == Mode::Feedforward {
-            let t = Instant::now();
-            let (a, p, d) = integrated::feedforward(&mut sim, &rest_q, &pm, &net, &target);
-            let ms = t.elapsed().as_secs_f64() * 1e3;
-            integrated::Outcome {
-                activations: a,
-                posture: p,
-                distance_cm: d,
-                feedforward_cm: d,
-                feedforward_ms: ms,
-                refined: false,
-                iterations: 0,
-                ms,
-                stop_reason: None,
-                solves: 1,
-                history: vec![crate::control::Iterate {
-                    iteration: 0,
-                    activations: a,
-                    posture: p,
-                    distance_cm: d,
-                    accepted: true,
-                }],
-            }
-        } else {
-            integrated::reach(
-                &mut sim,
-                &rest_q,
-                &pm,
-                &net,
-                &target,
-                args.threshold,
-                &fb_opts,
-            )?
-        };
-        extra.feedforward = Some((o.feedforward_cm, adapted));
-        if args.mode == Mode::Integrated {
-            extra.refined = Some(o.refined);
-        }
-        if args.adapt {
-            let cond = condition.clone().unwrap_or_default();
-            let previous = pm.adapted(&cond).cloned();
-            let a = adapt::fine_tune(
-                &pm,
-                &net,
-                previous.as_ref(),
-                &cond,
-                &[&o.history],
-                &FineTune::default(),
-            )?;
-            let after = integrated::feedforward(&mut sim, &rest_q, &pm, &a.network, &target).2;
-            extra.adaptation = Some(json!({
-                "condition": cond,
-                "new_pairs": a.pairs - previous.as_ref().map_or(0, |p| p.pairs),
-                "total_pairs": a.pairs,
-                "feedforward_before_cm": o.feedforward_cm,
-                "feedforward_after_cm": after,
-                "model": name,
-            }));
-            pm.set_adapted(a);
-            pm.save(&model_path)?;
-            // Leave the simulator at the reach's result for the jaw angle below.
-            crate::control::settle(&mut sim, &zero, &o.activations)?;
-        }
-        ReachResult {
-            activations: o.activations,
-            posture: o.posture,
-            distance_cm: o.distance_cm,
-            iterations: o.iterations,
-            solves: o.solves,
-            // Feedforward alone, or a feedforward pattern already within TH, stops at once.
-            stop_reason: o
-                .stop_reason
-                .unwrap_or(crate::control::StopReason::Threshold),
-            history: o.history,
-        }
-    } else {
-        match args.controller {
-            Controller::Qp => qp::reach(
-                &mut sim,
-                &target,
-                &zero,
-                &QpOptions {
-                    reach: ro,
-                    ..Default::default()
-                },
-            )?,
-            _ => feedback::reach(&mut sim, &pm, &target, &zero, &fb_opts)?,
-        }
-    };
-    let wall_ms = t0.elapsed().as_secs_f64() * 1e3;
-    // Feedforward alone does not stop on a criterion: it is one prediction.
-    let stop = if args.mode == Mode::Feedforward {
-        "feedforward"
-    } else {
-        r.stop_reason.as_str()
-    };
-    if let Some(r_) = rec.as_mut() {
-        let name = args.target.as_deref().unwrap_or_default();
-        let lips = crate::control::targets::VOWELS
-            .contains(&name)
-            .then_some(name);
-        crate::record::replay::replay_reach(
-            r_, &mut sim, &rest_q, &zero, &r.history, &target, lips, 0,
-        )?;
+    if args.adapt {
+        let cond = condition.unwrap_or_default();
+        extra.adaptation = Some(adapt_mapping(plant, &net, &cond, &o, &req.target)?);
     }
-    crate::record::finish(rec)?;
-    if let Some(path) = &args.history_csv {
-        std::fs::write(path, history_csv(&r.history))
-            .map_err(|e| GlossaError::Invalid(format!("{}: {e}", path.display())))?;
+    let r = ReachResult {
+        activations: o.activations,
+        posture: o.posture,
+        distance_cm: o.distance_cm,
+        iterations: o.iterations,
+        solves: o.solves,
+        // Feedforward alone, or a feedforward pattern already within TH, stops at once.
+        stop_reason: o
+            .stop_reason
+            .unwrap_or(crate::control::StopReason::Threshold),
+        history: o.history,
+    };
+    Ok((r, extra))
+}
+
+/// The mapping's prediction alone: one simulation from rest, as an integrated outcome.
+fn feedforward_only(
+    sim: &mut Simulator,
+    rest_q: &[f64],
+    pm: &PostureModel,
+    net: &Network,
+    target: &Posture,
+) -> integrated::Outcome {
+    let t = Instant::now();
+    let (a, p, d) = integrated::feedforward(sim, rest_q, pm, net, target);
+    let ms = t.elapsed().as_secs_f64() * 1e3;
+    integrated::Outcome {
+        activations: a,
+        posture: p,
+        distance_cm: d,
+        feedforward_cm: d,
+        feedforward_ms: ms,
+        refined: false,
+        iterations: 0,
+        ms,
+        stop_reason: None,
+        solves: 1,
+        history: vec![crate::control::Iterate {
+            iteration: 0,
+            activations: a,
+            posture: p,
+            distance_cm: d,
+            accepted: true,
+        }],
     }
-    if args.json {
-        let acts: serde_json::Map<String, serde_json::Value> = UNIT_NAMES
+}
+
+/// Fine-tune the mapping for `cond` from the reach's pairs, store it in the model file and
+/// leave the simulator at the reach's result (for the jaw angle of the report).
+fn adapt_mapping(
+    plant: &mut Plant,
+    net: &Network,
+    cond: &str,
+    o: &integrated::Outcome,
+    target: &Posture,
+) -> Result<AdaptationReport> {
+    let Plant {
+        model_path,
+        pm,
+        sim,
+        rest_q,
+    } = plant;
+    let previous = pm.adapted(cond).cloned();
+    let a = adapt::fine_tune(
+        pm,
+        net,
+        previous.as_ref(),
+        cond,
+        &[&o.history],
+        &FineTune::default(),
+    )?;
+    let after = integrated::feedforward(sim, rest_q, pm, &a.network, target).2;
+    let rep = AdaptationReport {
+        condition: cond.to_string(),
+        new_pairs: a.pairs - previous.as_ref().map_or(0, |p| p.pairs),
+        total_pairs: a.pairs,
+        feedforward_before_cm: o.feedforward_cm,
+        feedforward_after_cm: after,
+        model: model_path.display().to_string(),
+    };
+    pm.set_adapted(a);
+    pm.save(model_path)?;
+    let zero = [0.0; N_UNITS];
+    crate::control::settle(sim, &zero, &o.activations)?;
+    Ok(rep)
+}
+
+fn report(
+    args: &ReachArgs,
+    req: &Request,
+    sim: &Simulator,
+    r: ReachResult,
+    extra: Extra,
+    wall_ms: f64,
+) -> ReachReport {
+    let condition = req.force.as_ref().map(adapt::condition);
+    ReachReport {
+        distance_cm: r.distance_cm,
+        max_point_distance_cm: r.posture.max_distance(&req.target),
+        iterations: r.iterations,
+        solves: r.solves,
+        activations: super::simulate::activation_map(&r.activations),
+        posture_cm: r.posture.0,
+        jaw_angle_deg: sim.jaw_angle_deg(),
+        history: r
+            .history
             .iter()
-            .zip(r.activations)
-            .map(|(n, a)| (n.to_string(), json!(a)))
-            .collect();
-        let j = json!({
-            "distance_cm": r.distance_cm,
-            "max_point_distance_cm": r.posture.max_distance(&target),
-            "iterations": r.iterations,
-            "solves": r.solves,
-            "activations": acts,
-            "posture_cm": r.posture.0,
-            "jaw_angle_deg": sim.jaw_angle_deg(),
-            "history": r.history.iter().map(|h| json!({
-                "iteration": h.iteration, "distance_cm": h.distance_cm, "accepted": h.accepted
-            })).collect::<Vec<_>>(),
-            "stop_reason": stop,
-            "controller": format!("{:?}", args.controller).to_lowercase(),
-            "mode": format!("{:?}", args.mode).to_lowercase(),
-            "refined": extra.refined,
-            "feedforward_cm": extra.feedforward.map(|f| f.0),
-            "mapping": extra.feedforward.map(|f| if f.1 { condition.clone().unwrap_or_default() } else { "feedforward".into() }),
-            "adaptation": extra.adaptation,
-            "wall_ms": wall_ms,
-        });
-        println!("{j}");
-    } else {
-        if let Some((d, adapted)) = extra.feedforward {
-            println!(
-                "feedforward D = {d:.4} cm ({} mapping){}",
-                if adapted { "adapted" } else { "unperturbed" },
-                match extra.refined {
-                    Some(true) => ", refined by the feedback loop",
-                    Some(false) => ", within the threshold: no feedback stage",
-                    None => "",
-                }
-            );
-        }
-        if let Some(a) = &extra.adaptation {
-            println!(
-                "adapted to {}: feedforward D under it {:.4} → {:.4} cm ({} new pairs) → {}",
-                a["condition"].as_str().unwrap_or(""),
-                a["feedforward_before_cm"].as_f64().unwrap_or(0.0),
-                a["feedforward_after_cm"].as_f64().unwrap_or(0.0),
-                a["new_pairs"],
-                a["model"].as_str().unwrap_or("")
-            );
-        }
+            .map(|h| HistoryReport {
+                iteration: h.iteration,
+                distance_cm: h.distance_cm,
+                accepted: h.accepted,
+            })
+            .collect(),
+        // Feedforward alone does not stop on a criterion: it is one prediction.
+        stop_reason: if args.mode == Mode::Feedforward {
+            "feedforward"
+        } else {
+            r.stop_reason.as_str()
+        },
+        controller: format!("{:?}", args.controller).to_lowercase(),
+        mode: format!("{:?}", args.mode).to_lowercase(),
+        refined: extra.refined,
+        feedforward_cm: extra.feedforward.map(|f| f.0),
+        mapping: extra.feedforward.map(|(_, adapted)| match adapted {
+            true => condition.unwrap_or_default(),
+            false => "feedforward".into(),
+        }),
+        adaptation: extra.adaptation,
+        wall_ms,
+    }
+}
+
+/// The text printer of `glossa reach`: the feedforward stage, the adaptation, D and the pattern.
+fn print_text(r: &ReachReport) {
+    if let (Some(d), Some(mapping)) = (r.feedforward_cm, &r.mapping) {
         println!(
-            "D = {:.4} cm after {} iterations ({} solves, {:.0} ms), stop: {}",
-            r.distance_cm, r.iterations, r.solves, wall_ms, stop
-        );
-        for (n, a) in UNIT_NAMES.iter().zip(r.activations) {
-            if a > 0.0 {
-                println!("  {n:4} {a:.4}");
+            "feedforward D = {d:.4} cm ({} mapping){}",
+            if mapping == "feedforward" {
+                "unperturbed"
+            } else {
+                "adapted"
+            },
+            match r.refined {
+                Some(true) => ", refined by the feedback loop",
+                Some(false) => ", within the threshold: no feedback stage",
+                None => "",
             }
+        );
+    }
+    if let Some(a) = &r.adaptation {
+        println!(
+            "adapted to {}: feedforward D under it {:.4} → {:.4} cm ({} new pairs) → {}",
+            a.condition, a.feedforward_before_cm, a.feedforward_after_cm, a.new_pairs, a.model
+        );
+    }
+    println!(
+        "D = {:.4} cm after {} iterations ({} solves, {:.0} ms), stop: {}",
+        r.distance_cm, r.iterations, r.solves, r.wall_ms, r.stop_reason
+    );
+    for n in UNIT_NAMES {
+        match r.activations.get(n) {
+            Some(&a) if a > 0.0 => println!("  {n:4} {a:.4}"),
+            _ => {}
         }
     }
-    Ok(())
 }
