@@ -461,8 +461,11 @@ fn run_adapt(args: &LearnArgs, cond: &str) -> Result<()> {
     super::print_report(&rep, args.json, print_adapt)
 }
 
+/// Named posture targets.
+type Targets = Vec<(String, Posture)>;
+
 /// The checked request of `--adapt`: the force and the named targets.
-fn adapt_request(args: &LearnArgs, cond: &str) -> Result<(Vector3<f64>, Vec<(String, Posture)>)> {
+fn adapt_request(args: &LearnArgs, cond: &str) -> Result<(Vector3<f64>, Targets)> {
     if !(args.threshold > 0.0) || !args.threshold.is_finite() {
         return Err(GlossaError::Invalid(format!(
             "--threshold {}: must be a positive number of cm",
