@@ -7,8 +7,14 @@ use crate::solve::dynamic::StepOptions;
 use crate::speaker::anatomy::Speaker;
 use crate::system::build::EffectOptions;
 use clap::Args;
-use serde_json::{json, Value};
+use std::collections::BTreeMap;
 use std::time::Instant;
+
+use super::bench_report::{
+    markdown, print_text, AcousticsBench, ArtisynthBench, BenchReport, ColdRun, EffectsRow,
+    ExactRun, LevelBench, MedianFirst, MedianMax, PerEffect, Runs, StaticCold, Stats, StepMs,
+    StepMsOrNull, TrackingRun,
+};
 
 /// Benchmark static equilibria and dynamic steps (single thread).
 ///
@@ -41,12 +47,6 @@ pub struct BenchArgs {
     pub markdown: bool,
 }
 
-fn stats(mut v: Vec<f64>) -> Value {
-    v.sort_by(f64::total_cmp);
-    let med = v[v.len() / 2];
-    json!({"median": med, "max": v[v.len() - 1], "n": v.len()})
-}
-
 /// The patterns timed: each unit alone at 0.2, plus three mixtures.
 pub fn bench_patterns() -> Vec<[f64; N_UNITS]> {
     let mut pats = Vec::new();
@@ -69,8 +69,8 @@ pub fn bench_patterns() -> Vec<[f64; N_UNITS]> {
     pats
 }
 
-/// The `glossa bench` measurements of one mesh level of a speaker, as JSON.
-pub fn bench_level(speaker: &Speaker, level: u32) -> Result<Value> {
+/// The `glossa bench` measurements of one mesh level of a speaker.
+pub fn bench_level(speaker: &Speaker, level: u32) -> Result<LevelBench> {
     let model = Model::build(speaker.clone(), level)?;
     let n_el = model.elements.len();
     let mut sim = Simulator::new(model, &EffectOptions::default());
@@ -95,41 +95,46 @@ pub fn bench_level(speaker: &Speaker, level: u32) -> Result<Value> {
     sim.dynamics.clear_start_cache();
     // A scheme that fails on this mesh is reported (`dynamic_errors`, null figures), as for the
     // ArtiSynth tongue, instead of discarding the other measurements.
-    let mut errors = serde_json::Map::new();
+    let mut errors = BTreeMap::new();
     let mut time = |name: &str, opts, runs| {
         time_dynamics(&mut sim, &rest, &a, opts, &target, runs)
-            .map_err(|e| errors.insert(name.into(), e.to_string().into()))
+            .map_err(|e| errors.insert(name.to_string(), e.to_string()))
             .ok()
     };
     let dyn_cold = time("semi_implicit_cold", StepOptions::semi_implicit(), 1);
     let fast = time("semi_implicit", StepOptions::semi_implicit(), 5);
     let track = time("tracking", StepOptions::semi_implicit_tracking(), 1);
     let exact = time("exact_newton", StepOptions::default(), 1);
-    let f =
-        |t: &Option<DynTiming>, pick: fn(&DynTiming) -> Value| t.as_ref().map_or(Value::Null, pick);
-    Ok(json!({
-        "level": level,
-        "elements": n_el,
-        "dofs": sim.system.n_dofs(),
-        "static_equilibrium_ms": stats(warm.ms),
-        "newton_iterations": stats(warm.iterations),
-        "static_factorizations_per_solve": warm.factorizations,
-        "static_rest_cache": "the first solve from rest caches the factorised rest tangent (zero activation); the others start from it",
-        "static_cold": {"equilibrium_ms": stats(cold.ms), "newton_iterations": stats(cold.iterations), "factorizations_per_solve": cold.factorizations},
-        "dynamic_scheme": "semi-implicit (trapezoidal, 1 Newton iteration, reused factorisation)",
-        "dynamic_factorizations": f(&fast, |t| t.factorizations.into()),
-        "dynamic_step_ms": f(&fast, |t| json!({"median": t.median, "max": t.max, "first": t.first})),
-        "realtime_factor_dt5ms": f(&fast, |t| t.realtime.into()),
-        "realtime_factor_dt5ms_steady": f(&fast, |t| t.realtime_steady.into()),
-        "realtime_factor_dt5ms_runs": f(&fast, |t| json!({"runs": t.runs, "min": t.realtime_min, "max": t.realtime_max})),
-        "dynamic_end_to_static_cm": f(&fast, |t| t.end_cm.into()),
-        "dynamic_start_cache": "runs from the rest state reuse its factorised passive step matrix (cached per start state, time and dt); `dynamic_cold` is a fresh simulator's first run, which factors it",
-        "dynamic_cold": f(&dyn_cold, |c| json!({"step_ms": {"median": c.median, "first": c.first}, "realtime_factor_dt5ms": c.realtime, "end_to_static_cm": c.end_cm})),
-        "dynamic_tracking": f(&track, |t| json!({"step_ms": {"median": t.median, "max": t.max, "first": t.first}, "realtime_factor_dt5ms": t.realtime, "realtime_factor_dt5ms_steady": t.realtime_steady, "end_to_static_cm": t.end_cm, "factorizations": t.factorizations})),
-        "dynamic_exact_newton": f(&exact, |t| json!({"step_ms": {"median": t.median, "max": t.max}, "realtime_factor_dt5ms": t.realtime, "end_to_static_cm": t.end_cm})),
-        "dynamic_errors": errors,
-    }))
+    Ok(LevelBench {
+        level,
+        elements: n_el,
+        dofs: sim.system.n_dofs(),
+        static_equilibrium_ms: Stats::of(warm.ms),
+        newton_iterations: Stats::of(warm.iterations),
+        static_factorizations_per_solve: warm.factorizations,
+        static_rest_cache: "the first solve from rest caches the factorised rest tangent (zero activation); the others start from it",
+        static_cold: StaticCold {
+            equilibrium_ms: Stats::of(cold.ms),
+            newton_iterations: Stats::of(cold.iterations),
+            factorizations_per_solve: cold.factorizations,
+        },
+        dynamic_scheme: SEMI_IMPLICIT,
+        dynamic_factorizations: fast.as_ref().map(|t| t.factorizations),
+        dynamic_step_ms: fast.as_ref().map(DynTiming::step_ms),
+        realtime_factor_dt5ms: fast.as_ref().map(|t| t.realtime),
+        realtime_factor_dt5ms_steady: fast.as_ref().map(|t| t.realtime_steady),
+        realtime_factor_dt5ms_runs: fast.as_ref().map(DynTiming::runs),
+        dynamic_end_to_static_cm: fast.as_ref().map(|t| t.end_cm),
+        dynamic_start_cache: "runs from the rest state reuse its factorised passive step matrix (cached per start state, time and dt); `dynamic_cold` is a fresh simulator's first run, which factors it",
+        dynamic_cold: dyn_cold.as_ref().map(DynTiming::cold),
+        dynamic_tracking: track.as_ref().map(DynTiming::tracking),
+        dynamic_exact_newton: exact.as_ref().map(DynTiming::exact),
+        dynamic_errors: errors,
+    })
 }
+
+/// The scheme of the dynamic figures.
+const SEMI_IMPLICIT: &str = "semi-implicit (trapezoidal, 1 Newton iteration, reused factorisation)";
 
 /// Static solves of the bench patterns from rest: wall times, iterations, mean factorisations.
 struct StaticTiming {
@@ -174,6 +179,52 @@ struct DynTiming {
     runs: usize,
     realtime_min: f64,
     realtime_max: f64,
+}
+
+impl DynTiming {
+    fn step_ms(&self) -> StepMs {
+        StepMs {
+            median: self.median,
+            max: self.max,
+            first: self.first,
+        }
+    }
+    fn runs(&self) -> Runs {
+        Runs {
+            runs: self.runs,
+            min: self.realtime_min,
+            max: self.realtime_max,
+        }
+    }
+    fn cold(&self) -> ColdRun {
+        ColdRun {
+            step_ms: MedianFirst {
+                median: self.median,
+                first: self.first,
+            },
+            realtime_factor_dt5ms: self.realtime,
+            end_to_static_cm: self.end_cm,
+        }
+    }
+    fn tracking(&self) -> TrackingRun {
+        TrackingRun {
+            step_ms: self.step_ms(),
+            realtime_factor_dt5ms: self.realtime,
+            realtime_factor_dt5ms_steady: self.realtime_steady,
+            end_to_static_cm: self.end_cm,
+            factorizations: self.factorizations,
+        }
+    }
+    fn exact(&self) -> ExactRun {
+        ExactRun {
+            step_ms: MedianMax {
+                median: self.median,
+                max: self.max,
+            },
+            realtime_factor_dt5ms: self.realtime,
+            end_to_static_cm: self.end_cm,
+        }
+    }
 }
 
 /// 40 steps of 5 ms from the rest equilibrium under `a`, `runs` times (all from the same rest
@@ -229,11 +280,11 @@ fn time_dynamics(
 
 /// What each effect costs: the same /i/-like pattern solved with a growing set of effects; per
 /// configuration the static solve time (median of 5) and each effect's share.
-pub fn bench_effects(speaker: &Speaker, level: u32) -> Result<Value> {
+pub fn bench_effects(speaker: &Speaker, level: u32) -> Result<Vec<EffectsRow>> {
     use crate::system::build::{ContactPair, Incompressibility};
     let a = crate::muscle::units::parse_activations("GGp=1,Ta=1,Tm=1,Tp=1,MH=1,JC=0.5")
         .map_err(crate::error::GlossaError::Invalid)?;
-    let configs: [(&str, EffectOptions); 4] = [
+    let configs: [(&'static str, EffectOptions); 4] = [
         (
             "tissue + gravity",
             EffectOptions {
@@ -271,14 +322,24 @@ pub fn bench_effects(speaker: &Speaker, level: u32) -> Result<Value> {
             times.push(t0.elapsed().as_secs_f64() * 1e3);
         }
         times.sort_by(f64::total_cmp);
-        let effects: Vec<Value> = sim
+        let per_effect = sim
             .effect_stats()
             .iter()
-            .map(|e| json!({"name": e.name, "calls": e.calls, "ms": e.ms, "queries": e.queries}))
+            .map(|e| PerEffect {
+                name: e.name.clone(),
+                calls: e.calls,
+                ms: e.ms,
+                queries: e.queries,
+            })
             .collect();
-        rows.push(json!({"effects": label, "static_solve_ms": times[2], "newton_iterations": iters, "per_effect": effects}));
+        rows.push(EffectsRow {
+            effects: label,
+            static_solve_ms: times[2],
+            newton_iterations: iters,
+            per_effect,
+        });
     }
-    Ok(json!(rows))
+    Ok(rows)
 }
 
 /// `glossa bench`.
@@ -287,197 +348,47 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         Some(path) => Speaker::load(path)?,
         None => Speaker::default_speaker(),
     };
-    let mut levels = Vec::new();
-    for &l in &args.levels {
-        levels.push(bench_level(&speaker, l)?);
-    }
-    let first = levels.first().cloned().unwrap_or(json!({}));
-    let artisynth = match &args.artisynth {
-        Some(dir) => bench_artisynth(dir)?,
-        None => Value::Null,
-    };
-    let effects = if args.effects {
-        bench_effects(&speaker, 1)?
-    } else {
-        Value::Null
-    };
-    let acoustics = if args.acoustics {
-        json!({"tube": crate::acoustics::bench::bench(), "area_function": crate::acoustics::area3d::bench::bench()})
-    } else {
-        Value::Null
-    };
-    let out = json!({
-        "effects": effects,
-        "acoustics": acoustics,
-        "artisynth": artisynth,
-        "static_equilibrium_ms": first["static_equilibrium_ms"],
-        "dynamic_step_ms": first["dynamic_step_ms"],
-        "realtime_factor_dt5ms": first["realtime_factor_dt5ms"],
-        "levels": levels,
+    let levels = args
+        .levels
+        .iter()
+        .map(|&l| bench_level(&speaker, l))
+        .collect::<Result<Vec<_>>>()?;
+    let artisynth = args.artisynth.as_deref().map(artisynth_bench).transpose()?;
+    let effects = args
+        .effects
+        .then(|| bench_effects(&speaker, 1))
+        .transpose()?;
+    let acoustics = args.acoustics.then(|| AcousticsBench {
+        tube: crate::acoustics::bench::bench(),
+        area_function: crate::acoustics::area3d::bench::bench(),
     });
-    if args.json {
-        println!("{out}");
-    } else if args.markdown {
-        print!("{}", markdown(&out));
-    } else {
-        if !out["acoustics"].is_null() {
-            println!("acoustics: {}", out["acoustics"]);
-        }
-        if let Some(rows) = out["effects"].as_array() {
-            for r in rows {
-                println!(
-                    "{:<18} static solve {:7.2} ms, {} Newton iterations",
-                    r["effects"].as_str().unwrap_or(""),
-                    r["static_solve_ms"].as_f64().unwrap_or(0.0),
-                    r["newton_iterations"]
-                );
-            }
-        }
-        let ms = |v: &Value| v.as_f64().unwrap_or(f64::NAN);
-        let rows = out["levels"].as_array().into_iter().flatten();
-        for l in rows.chain(out["artisynth"].as_object().map(|_| &out["artisynth"])) {
-            let name = match l["level"].as_u64() {
-                Some(n) => format!("level {n}"),
-                None => "ArtiSynth tongue".to_string(),
-            };
-            println!(
-                "{name} ({} elements, {} dofs): static equilibrium median {:.2} ms (max {:.2}{}); {}: step median {:.2} ms (first {:.2}), {:.2}× real time at dt = 5 ms (median of {} runs from rest, {:.2}–{:.2}; {:.2}× after the first step), {:.4} cm from static after 200 ms; exact Newton {:.2}×",
-                l["elements"],
-                l["dofs"],
-                ms(&l["static_equilibrium_ms"]["median"]),
-                ms(&l["static_equilibrium_ms"]["max"]),
-                match l["static_cold"]["equilibrium_ms"]["median"].as_f64() {
-                    Some(c) => format!("; without the rest cache {c:.2}"),
-                    None => String::new(),
-                },
-                l["dynamic_scheme"].as_str().unwrap_or("dynamics"),
-                ms(&l["dynamic_step_ms"]["median"]),
-                ms(&l["dynamic_step_ms"]["first"]),
-                ms(&l["realtime_factor_dt5ms"]),
-                l["realtime_factor_dt5ms_runs"]["runs"],
-                ms(&l["realtime_factor_dt5ms_runs"]["min"]),
-                ms(&l["realtime_factor_dt5ms_runs"]["max"]),
-                ms(&l["realtime_factor_dt5ms_steady"]),
-                ms(&l["dynamic_end_to_static_cm"]),
-                ms(&l["dynamic_exact_newton"]["realtime_factor_dt5ms"]),
-            );
-            let c = &l["dynamic_cold"];
-            if c.is_object() {
-                println!(
-                    "  a fresh simulator's first run (factors the start step matrix): first step {:.2} ms, {:.2}× real time",
-                    ms(&c["step_ms"]["first"]),
-                    ms(&c["realtime_factor_dt5ms"]),
-                );
-            }
-            let t = &l["dynamic_tracking"];
-            if t.is_object() {
-                println!(
-                    "  with the secant check (tracking): {:.2}× real time, {:.4} cm from static, {} factorisations",
-                    ms(&t["realtime_factor_dt5ms"]),
-                    ms(&t["end_to_static_cm"]),
-                    t["factorizations"]
-                );
-            }
-            for (k, e) in l["dynamic_errors"].as_object().into_iter().flatten() {
-                println!("  {k} failed: {}", e.as_str().unwrap_or(""));
-            }
-        }
-    }
-    Ok(())
-}
-
-/// The machine, as a performance table names it: the CPU model (Linux), the cores this process
-/// may use, the operating system.
-fn machine() -> String {
-    let cpu = std::fs::read_to_string("/proc/cpuinfo")
-        .ok()
-        .and_then(|s| {
-            s.lines()
-                .find_map(|l| l.strip_prefix("model name"))
-                .map(|l| l.trim_start_matches([' ', '\t', ':']).to_string())
-        })
-        .unwrap_or_else(|| std::env::consts::ARCH.to_string());
-    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-    format!("{cpu}, {cores} cores, {}", std::env::consts::OS)
-}
-
-/// `glossa bench --markdown`: the tables of docs/performance.md from the result `out` of [`run`]
-/// (the same object `--json` prints): one row per mesh level (and the ArtiSynth tongue), then
-/// the effects and the acoustics when they were measured.
-pub fn markdown(out: &Value) -> String {
-    let f = |v: &Value, digits: usize| match v.as_f64() {
-        Some(x) => format!("{x:.digits$}"),
-        None => "—".into(),
+    let first = levels.first();
+    let rep = BenchReport {
+        effects,
+        acoustics,
+        artisynth,
+        static_equilibrium_ms: first.map(|l| l.static_equilibrium_ms),
+        dynamic_step_ms: first.and_then(|l| l.dynamic_step_ms),
+        realtime_factor_dt5ms: first.and_then(|l| l.realtime_factor_dt5ms),
+        levels,
     };
-    let mut md = format!(
-        "Measured by `glossa bench --markdown` on {}, one thread per solve.\n\n",
-        machine()
-    );
-    md += "| mesh | elements / DOFs | static equilibrium from rest, median of 21 patterns (ms) | \
-           without the rest cache (ms) | semi-implicit step, median (ms) | real time, 200 ms from rest \
-           (median of 5 runs) | a fresh simulator's first run | tracking / exact Newton | end of 200 ms \
-           vs static (cm) |\n|---|---|---|---|---|---|---|---|---|\n";
-    let levels = out["levels"].as_array().into_iter().flatten();
-    for l in levels.chain(out["artisynth"].as_object().map(|_| &out["artisynth"])) {
-        let name = match l["level"].as_u64() {
-            Some(n) => format!("level {n}"),
-            None => "ArtiSynth tongue".into(),
-        };
-        md += &format!(
-            "| {name} | {} / {} | {} | {} | {} | {}× | {}× | {}× / {}× | {} |\n",
-            l["elements"],
-            l["dofs"],
-            f(&l["static_equilibrium_ms"]["median"], 2),
-            f(&l["static_cold"]["equilibrium_ms"]["median"], 2),
-            f(&l["dynamic_step_ms"]["median"], 3),
-            f(&l["realtime_factor_dt5ms"], 1),
-            f(&l["dynamic_cold"]["realtime_factor_dt5ms"], 1),
-            f(&l["dynamic_tracking"]["realtime_factor_dt5ms"], 1),
-            f(&l["dynamic_exact_newton"]["realtime_factor_dt5ms"], 2),
-            f(&l["dynamic_end_to_static_cm"], 4),
-        );
+    if args.markdown {
+        print!("{}", markdown(&rep));
+        return Ok(());
     }
-    // "—" in a row: that scheme failed on that mesh; say how.
-    let levels = out["levels"].as_array().into_iter().flatten();
-    for l in levels.chain(out["artisynth"].as_object().map(|_| &out["artisynth"])) {
-        let name = l["level"]
-            .as_u64()
-            .map_or("ArtiSynth tongue".into(), |n| format!("level {n}"));
-        for (k, e) in l["dynamic_errors"].as_object().into_iter().flatten() {
-            md += &format!("\n{name}, {k}: {}\n", e.as_str().unwrap_or(""));
-        }
-    }
-    if let Some(rows) = out["effects"].as_array() {
-        md += "\nWhat each effect costs: the /i/-like closure, static from rest, level 1.\n\n\
-               | effects built | static solve (ms) | Newton iterations |\n|---|---|---|\n";
-        for r in rows {
-            md += &format!(
-                "| {} | {} | {} |\n",
-                r["effects"].as_str().unwrap_or(""),
-                f(&r["static_solve_ms"], 1),
-                r["newton_iterations"]
-            );
-        }
-    }
-    let a = &out["acoustics"];
-    if a.is_object() {
-        md += &format!(
-            "\nAcoustics (medians): one transfer function of {} sections × {} frequencies {} ms, \
-             formants of that tract {} ms, one 3D area-function extraction at level 1 {} ms.\n",
-            a["tube"]["sections"],
-            a["tube"]["frequencies"],
-            f(&a["tube"]["transfer_function_ms"]["median"], 3),
-            f(&a["tube"]["formants_ms"]["median"], 3),
-            f(&a["area_function"]["extraction_ms"]["median"], 3),
-        );
-    }
-    md
+    super::print_report(&rep, args.json, print_text)
+}
+
+/// [`artisynth_bench`] as the JSON `glossa bench --json` gives under `artisynth`.
+pub fn bench_artisynth(dir: &std::path::Path) -> Result<serde_json::Value> {
+    serde_json::to_value(artisynth_bench(dir)?)
+        .map_err(|e| crate::error::GlossaError::Invalid(e.to_string()))
 }
 
 /// [`bench_level`] for the imported ArtiSynth tongue in `dir` (default speaker's bones), with the
-/// same JSON keys, so the real 740-hex mesh can be compared with the fan meshes. Only units that
+/// same keys, so the real 740-hex mesh can be compared with the fan meshes. Only units that
 /// have fibres on this mesh are timed (a unit without fibres would time an empty solve).
-pub fn bench_artisynth(dir: &std::path::Path) -> Result<Value> {
+pub fn artisynth_bench(dir: &std::path::Path) -> Result<ArtisynthBench> {
     let model = crate::speaker::import::model::artisynth_model(dir, &Speaker::default_speaker())?;
     let n_el = model.elements.len();
     let with_fibres: Vec<usize> = (0..N_UNITS)
@@ -506,62 +417,40 @@ pub fn bench_artisynth(dir: &std::path::Path) -> Result<Value> {
     // Cold (a fresh start-state factorisation) then warm, as for the fan meshes.
     sim.dynamics.clear_start_cache();
     let semi = StepOptions::semi_implicit();
-    let mut errors = serde_json::Map::new();
+    let mut errors = BTreeMap::new();
     let mut time = |name: &str, opts, runs| {
         time_dynamics(&mut sim, &rest, &a, opts, &target, runs)
-            .map_err(|e| errors.insert(name.into(), e.to_string().into()))
+            .map_err(|e| errors.insert(name.to_string(), e.to_string()))
             .ok()
     };
     let cold = time("semi_implicit_cold", semi, 1);
     let fast = cold.as_ref().and_then(|_| time("semi_implicit", semi, 3));
     let exact = time("exact_newton", StepOptions::default(), 1);
-    Ok(json!({
-        "mesh": "artisynth",
-        "elements": n_el,
-        "dofs": sim.system.n_dofs(),
-        "units_timed": with_fibres.iter().map(|&u| crate::muscle::units::UNIT_NAMES[u]).collect::<Vec<_>>(),
-        "static_equilibrium_ms": stats(times),
-        "newton_iterations": stats(iters),
-        "static_factorizations_per_solve": facts,
-        "dynamic_scheme": "semi-implicit (trapezoidal, 1 Newton iteration, reused factorisation)",
-        "dynamic_factorizations": fast.as_ref().map(|t| t.factorizations),
-        "dynamic_step_ms": {"median": fast.as_ref().map(|t| t.median), "max": fast.as_ref().map(|t| t.max), "first": fast.as_ref().map(|t| t.first)},
-        "realtime_factor_dt5ms": fast.as_ref().map(|t| t.realtime),
-        "realtime_factor_dt5ms_steady": fast.as_ref().map(|t| t.realtime_steady),
-        "realtime_factor_dt5ms_runs": fast.as_ref().map(|t| json!({"runs": t.runs, "min": t.realtime_min, "max": t.realtime_max})),
-        "dynamic_end_to_static_cm": fast.as_ref().map(|t| t.end_cm),
-        "dynamic_cold": cold.as_ref().map(|c| json!({"step_ms": {"median": c.median, "first": c.first}, "realtime_factor_dt5ms": c.realtime, "end_to_static_cm": c.end_cm})),
-        "dynamic_exact_newton": exact.as_ref().map(|t| json!({"step_ms": {"median": t.median, "max": t.max}, "realtime_factor_dt5ms": t.realtime, "end_to_static_cm": t.end_cm})),
-        "dynamic_errors": errors,
-    }))
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn markdown_has_a_row_per_level_and_names_the_machine() {
-        let out = json!({
-            "levels": [{"level": 1, "elements": 240, "dofs": 949,
-                "static_equilibrium_ms": {"median": 3.71}, "static_cold": {"equilibrium_ms": {"median": 5.2}},
-                "dynamic_step_ms": {"median": 0.161}, "realtime_factor_dt5ms": 28.7,
-                "dynamic_cold": {"realtime_factor_dt5ms": 18.6},
-                "dynamic_tracking": {"realtime_factor_dt5ms": 9.2},
-                "dynamic_exact_newton": {"realtime_factor_dt5ms": 0.78},
-                "dynamic_end_to_static_cm": 0.0478}],
-            "artisynth": null, "effects": null, "acoustics": null,
-        });
-        let md = markdown(&out);
-        assert!(md.contains(&machine()), "{md}");
-        let row = md
-            .lines()
-            .find(|l| l.starts_with("| level 1 "))
-            .expect("a level-1 row");
-        assert_eq!(
-            row,
-            "| level 1 | 240 / 949 | 3.71 | 5.20 | 0.161 | 28.7× | 18.6× | 9.2× / 0.78× | 0.0478 |"
-        );
-        assert_eq!(md.lines().filter(|l| l.starts_with("| level")).count(), 1);
-    }
+    let fast = fast.as_ref();
+    Ok(ArtisynthBench {
+        mesh: "artisynth",
+        elements: n_el,
+        dofs: sim.system.n_dofs(),
+        units_timed: with_fibres
+            .iter()
+            .map(|&u| crate::muscle::units::UNIT_NAMES[u])
+            .collect(),
+        static_equilibrium_ms: Stats::of(times),
+        newton_iterations: Stats::of(iters),
+        static_factorizations_per_solve: facts,
+        dynamic_scheme: SEMI_IMPLICIT,
+        dynamic_factorizations: fast.map(|t| t.factorizations),
+        dynamic_step_ms: StepMsOrNull {
+            median: fast.map(|t| t.median),
+            max: fast.map(|t| t.max),
+            first: fast.map(|t| t.first),
+        },
+        realtime_factor_dt5ms: fast.map(|t| t.realtime),
+        realtime_factor_dt5ms_steady: fast.map(|t| t.realtime_steady),
+        realtime_factor_dt5ms_runs: fast.map(DynTiming::runs),
+        dynamic_end_to_static_cm: fast.map(|t| t.end_cm),
+        dynamic_cold: cold.as_ref().map(DynTiming::cold),
+        dynamic_exact_newton: exact.as_ref().map(DynTiming::exact),
+        dynamic_errors: errors,
+    })
 }

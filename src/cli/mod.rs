@@ -7,6 +7,7 @@ use std::process::ExitCode;
 #[allow(missing_docs)]
 pub mod acoustics;
 pub mod bench;
+pub mod bench_report;
 pub mod corpus;
 pub mod default_model;
 pub mod demo;
