@@ -77,19 +77,16 @@ pub fn bench_level(speaker: &Speaker, level: u32) -> Result<LevelBench> {
     let rest = sim.rest_q();
     // Cold: no rest cache (every solve factors its own first tangent); then the default solver,
     // whose first solve from rest caches the rest factorisation the others start from.
+    let pats = bench_patterns();
     sim.statics.quasi_newton.rest_cache = false;
-    let cold = time_statics(&mut sim, &rest)?;
+    let cold = time_statics(&mut sim, &rest, &pats)?;
     sim.statics.quasi_newton.rest_cache = true;
     sim.statics.clear_rest_cache();
-    let warm = time_statics(&mut sim, &rest)?;
+    let warm = time_statics(&mut sim, &rest, &pats)?;
     // Dynamics: settle at rest, then 200 ms of GGp = 0.3 at dt = 5 ms, with the semi-implicit
     // scheme (one Newton iteration per step on one factorisation), the same with the secant
     // check (tracking) and exact Newton per step; each ends compared with the static equilibrium.
-    let mut a = [0.0; N_UNITS];
-    a[2] = 0.3;
-    sim.q = rest.clone();
-    sim.equilibrate(&a, 0.0)?;
-    let target = sim.posture();
+    let (a, target) = dynamic_target(&mut sim, &rest)?;
     // The fast path starts on a passive step matrix cached per start state and dt: a fresh
     // simulator's first run factors it (cold), every later run from rest reuses it.
     sim.dynamics.clear_start_cache();
@@ -143,14 +140,17 @@ struct StaticTiming {
     factorizations: f64,
 }
 
-fn time_statics(sim: &mut Simulator, rest: &[f64]) -> Result<StaticTiming> {
+fn time_statics(
+    sim: &mut Simulator,
+    rest: &[f64],
+    pats: &[[f64; N_UNITS]],
+) -> Result<StaticTiming> {
     let mut t = StaticTiming {
         ms: Vec::new(),
         iterations: Vec::new(),
         factorizations: 0.0,
     };
-    let pats = bench_patterns();
-    for a in &pats {
+    for a in pats {
         sim.q = rest.to_vec();
         let t0 = Instant::now();
         let st = sim.equilibrate(a, 0.0)?;
@@ -159,6 +159,19 @@ fn time_statics(sim: &mut Simulator, rest: &[f64]) -> Result<StaticTiming> {
         t.factorizations += st.factorizations as f64 / pats.len() as f64;
     }
     Ok(t)
+}
+
+/// The pattern the dynamic runs apply (GGp = 0.3) and its static equilibrium from rest, the
+/// posture each run ends compared with.
+fn dynamic_target(
+    sim: &mut Simulator,
+    rest: &[f64],
+) -> Result<([f64; N_UNITS], crate::posture::Posture)> {
+    let mut a = [0.0; N_UNITS];
+    a[2] = 0.3;
+    sim.q = rest.to_vec();
+    sim.equilibrate(&a, 0.0)?;
+    Ok((a, sim.posture()))
 }
 
 /// Timings of 40 steps of 5 ms (200 ms) from the rest equilibrium under `a`.
@@ -281,36 +294,10 @@ fn time_dynamics(
 /// What each effect costs: the same /i/-like pattern solved with a growing set of effects; per
 /// configuration the static solve time (median of 5) and each effect's share.
 pub fn bench_effects(speaker: &Speaker, level: u32) -> Result<Vec<EffectsRow>> {
-    use crate::system::build::{ContactPair, Incompressibility};
     let a = crate::muscle::units::parse_activations("GGp=1,Ta=1,Tm=1,Tp=1,MH=1,JC=0.5")
         .map_err(crate::error::GlossaError::Invalid)?;
-    let configs: [(&'static str, EffectOptions); 4] = [
-        (
-            "tissue + gravity",
-            EffectOptions {
-                units: [false; N_UNITS],
-                incompressibility: Incompressibility::None,
-                ..Default::default()
-            },
-        ),
-        (
-            "+ muscles",
-            EffectOptions {
-                incompressibility: Incompressibility::None,
-                ..Default::default()
-            },
-        ),
-        ("+ mixed u-P", EffectOptions::default()),
-        (
-            "+ contact",
-            EffectOptions {
-                contact: ContactPair::ALL.to_vec(),
-                ..Default::default()
-            },
-        ),
-    ];
     let mut rows = Vec::new();
-    for (label, opts) in configs {
+    for (label, opts) in effect_configs() {
         let mut sim = Simulator::new(Model::build(speaker.clone(), level)?, &opts);
         let mut times = Vec::new();
         let mut iters = 0;
@@ -340,6 +327,36 @@ pub fn bench_effects(speaker: &Speaker, level: u32) -> Result<Vec<EffectsRow>> {
         });
     }
     Ok(rows)
+}
+
+/// The effect sets of [`bench_effects`], each adding one effect to the one before.
+fn effect_configs() -> [(&'static str, EffectOptions); 4] {
+    use crate::system::build::{ContactPair, Incompressibility};
+    [
+        (
+            "tissue + gravity",
+            EffectOptions {
+                units: [false; N_UNITS],
+                incompressibility: Incompressibility::None,
+                ..Default::default()
+            },
+        ),
+        (
+            "+ muscles",
+            EffectOptions {
+                incompressibility: Incompressibility::None,
+                ..Default::default()
+            },
+        ),
+        ("+ mixed u-P", EffectOptions::default()),
+        (
+            "+ contact",
+            EffectOptions {
+                contact: ContactPair::ALL.to_vec(),
+                ..Default::default()
+            },
+        ),
+    ]
 }
 
 /// `glossa bench`.
@@ -396,22 +413,12 @@ pub fn artisynth_bench(dir: &std::path::Path) -> Result<ArtisynthBench> {
         .collect();
     let mut sim = Simulator::new(model, &EffectOptions::default());
     let rest = sim.rest_q();
-    let (mut times, mut iters, mut facts) = (Vec::new(), Vec::new(), 0.0);
-    for &u in &with_fibres {
-        let mut a = [0.0; N_UNITS];
-        a[u] = 0.2;
-        sim.q = rest.clone();
-        let t0 = Instant::now();
-        let st = sim.equilibrate(&a, 0.0)?;
-        times.push(t0.elapsed().as_secs_f64() * 1e3);
-        iters.push(st.iterations as f64);
-        facts += st.factorizations as f64 / with_fibres.len() as f64;
-    }
-    let mut a = [0.0; N_UNITS];
-    a[2] = 0.3;
-    sim.q = rest.clone();
-    sim.equilibrate(&a, 0.0)?;
-    let target = sim.posture();
+    let pats: Vec<[f64; N_UNITS]> = with_fibres
+        .iter()
+        .map(|&u| std::array::from_fn(|k| if k == u { 0.2 } else { 0.0 }))
+        .collect();
+    let statics = time_statics(&mut sim, &rest, &pats)?;
+    let (a, target) = dynamic_target(&mut sim, &rest)?;
     // A failing run is part of what this benchmark measures on this mesh: it is reported in the
     // JSON (`dynamic_errors`, null figures) instead of discarding the static timings.
     // Cold (a fresh start-state factorisation) then warm, as for the fan meshes.
@@ -435,9 +442,9 @@ pub fn artisynth_bench(dir: &std::path::Path) -> Result<ArtisynthBench> {
             .iter()
             .map(|&u| crate::muscle::units::UNIT_NAMES[u])
             .collect(),
-        static_equilibrium_ms: Stats::of(times),
-        newton_iterations: Stats::of(iters),
-        static_factorizations_per_solve: facts,
+        static_equilibrium_ms: Stats::of(statics.ms),
+        newton_iterations: Stats::of(statics.iterations),
+        static_factorizations_per_solve: statics.factorizations,
         dynamic_scheme: SEMI_IMPLICIT,
         dynamic_factorizations: fast.map(|t| t.factorizations),
         dynamic_step_ms: StepMsOrNull {
