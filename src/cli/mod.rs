@@ -3,8 +3,6 @@
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
-// Exempt from the missing-docs lint until its items are documented.
-#[allow(missing_docs)]
 pub mod acoustics;
 pub mod bench;
 pub mod bench_report;
