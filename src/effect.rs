@@ -51,6 +51,18 @@ pub trait Effect: Send {
     fn is_contact(&self) -> bool {
         false
     }
+    /// Whether it carries augmented-Lagrangian multipliers (nearly incompressible tissue).
+    fn has_multipliers(&self) -> bool {
+        false
+    }
+    /// Solve with the multipliers (`true`: the moderate bulk law shifted by them) or with the
+    /// target law directly (`false`, the default).
+    fn use_multipliers(&mut self, _on: bool) {}
+    /// Update the multipliers from the state in `ctx` (after a converged solve; `init`: from the
+    /// target law at this state). Returns the largest change of a nodal force it makes (N).
+    fn update_multipliers(&mut self, _ctx: &EvalCtx, _init: bool) -> f64 {
+        0.0
+    }
     /// Whether its stiffness keeps the system symmetric (all built-in effects do).
     fn symmetric(&self) -> bool {
         true

@@ -10,6 +10,58 @@ use crate::system::assembly::{Assembly, PatternBuilder, SlotRef};
 use nalgebra::{Matrix3, Vector3};
 use std::sync::Arc;
 
+/// Nearly incompressible tissue by the method of multipliers (augmented Lagrangian; Glowinski &
+/// Le Tallec 1989, Simo & Taylor 1991). The bulk law κ/2 (J̄ − 1)² is solved as
+/// p_e (J̄ − 1) + κ_a/2 (J̄ − 1 − p_e/κ)² per element with a moderate κ_a — up to a constant
+/// κ_a/2 (J̄ − 1 + s_e)² with s_e = p_e (1/κ_a − 1/κ). The tangent carries κ_a only, so Newton
+/// keeps the contraction region of a moderately compressible solid; after each converged solve
+/// p_e takes the element's pressure κ_a (J̄ − 1 + s_e), and at the fixed point p_e = κ (J̄ − 1),
+/// the target law.
+#[derive(Debug, Clone)]
+pub struct Augmented {
+    /// Target bulk modulus κ (Pa).
+    pub kappa: f64,
+    /// Modulus of the solves' bulk law κ_a < κ (Pa).
+    pub kappa_a: f64,
+    /// Multipliers p_e: each element's pressure (Pa).
+    pub pressures: Vec<f64>,
+}
+
+impl Augmented {
+    pub fn new(kappa: f64, kappa_a: f64, elements: usize) -> Self {
+        Augmented {
+            kappa,
+            kappa_a,
+            pressures: vec![0.0; elements],
+        }
+    }
+
+    /// The dilatation shift s_e of the solves' bulk law for multiplier `p`.
+    pub fn shift(&self, p: f64) -> f64 {
+        p * (1.0 / self.kappa_a - 1.0 / self.kappa)
+    }
+
+    /// The next multiplier of an element at mean dilatation `jbar`: its pressure under the
+    /// solves' law with multiplier `p` (`init`: the target law's pressure κ (J̄ − 1), which a
+    /// state that is not an equilibrium of the multipliers starts from).
+    pub fn next(&self, p: f64, jbar: f64, init: bool) -> f64 {
+        if init {
+            self.kappa * (jbar - 1.0)
+        } else {
+            self.kappa_a * (jbar - 1.0 + self.shift(p))
+        }
+    }
+}
+
+/// J̄ = v / V of an element at positions `x` (the Gauss-point volume sum).
+pub fn mean_dilatation(e: &Hex8Ref, x: &[Vector3<f64>]) -> f64 {
+    let xe: [Vector3<f64>; 8] = std::array::from_fn(|a| x[e.nodes[a]]);
+    let vol: f64 = (0..8)
+        .map(|q| e.weights[q] * e.deformation_gradient(&xe, q).determinant())
+        .sum();
+    vol / e.volume
+}
+
 pub struct MeanDilatationEffect {
     pub elements: Arc<Vec<Hex8Ref>>,
     pub law: Volumetric,
@@ -53,9 +105,15 @@ impl Effect for MeanDilatationEffect {
             if want_k {
                 kb.fill(Matrix3::zeros());
             }
-            let (en, p, jbar) =
-                add_mean_dilatation(e, &fs, &self.law, &mut forces, want_k.then_some(&mut kb))
-                    .map_err(|det| EvalError::Inverted { element: ei, det })?;
+            let (en, p, jbar) = add_mean_dilatation(
+                e,
+                &fs,
+                &self.law,
+                0.0,
+                &mut forces,
+                want_k.then_some(&mut kb),
+            )
+            .map_err(|det| EvalError::Inverted { element: ei, det })?;
             self.pressures[ei] = p;
             self.dilatations[ei] = jbar;
             asm.energy += en;
@@ -67,12 +125,14 @@ impl Effect for MeanDilatationEffect {
 
 /// One element's mean-dilatation forces (added to `forces`) and, if asked, its upper-triangle
 /// stiffness blocks (added to `kblocks`), from the Gauss-point deformation gradients `fs` (shared
-/// with the tissue law when both run in one pass). Returns (energy V₀U(J̄), p = U'(J̄), J̄), or
-/// Err(det) if a Gauss point is inverted.
+/// with the tissue law when both run in one pass), the bulk law taken at J̄ + `shift` (see
+/// [`Augmented`]). Returns (energy V₀U(J̄ + shift), p = U'(J̄ + shift), J̄), or Err(det) if a
+/// Gauss point is inverted.
 pub(crate) fn add_mean_dilatation(
     e: &Hex8Ref,
     fs: &[Matrix3<f64>; 8],
     law: &Volumetric,
+    shift: f64,
     forces: &mut [Vector3<f64>; 8],
     kblocks: Option<&mut [Matrix3<f64>; 36]>,
 ) -> Result<(f64, f64, f64), f64> {
@@ -100,7 +160,7 @@ pub(crate) fn add_mean_dilatation(
     }
     let v0 = e.volume;
     let jbar = vol / v0;
-    let (u, u1, u2) = law.u(jbar);
+    let (u, u1, u2) = law.u(jbar + shift);
     for a in 0..8 {
         forces[a] -= u1 * dv[a];
     }
@@ -122,4 +182,22 @@ pub(crate) fn add_mean_dilatation(
         }
     }
     Ok((v0 * u, u1, jbar))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Augmented;
+
+    /// The multipliers' fixed point is the target law p = κ (J̄ − 1), and the classical update
+    /// contracts toward it by 1 − κ_a/κ where J̄ does not respond.
+    #[test]
+    fn multiplier_fixed_point_is_the_target_law() {
+        let (kappa, kappa_a, jbar) = (3.3e7, 3.3e5, 1.0 - 2e-4);
+        let al = Augmented::new(kappa, kappa_a, 1);
+        let target = kappa * (jbar - 1.0);
+        assert!((al.next(target, jbar, false) - target).abs() < 1e-9 * target.abs());
+        assert_eq!(al.next(0.0, jbar, true), target);
+        let p1 = al.next(0.0, jbar, false);
+        assert!(((target - p1) / target - (1.0 - kappa_a / kappa)).abs() < 1e-12);
+    }
 }

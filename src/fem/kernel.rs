@@ -84,6 +84,10 @@ pub struct ElemSoa {
     pub ga: [[Lanes; 3]; 8],
     pub w: Lanes,
     pub v0: f64,
+    /// Shift of the mean dilatation in the bulk law, U(J̄ + s): the augmented-Lagrangian
+    /// multiplier of nearly incompressible tissue ([`super::incompressibility::Augmented`]);
+    /// 0 otherwise.
+    pub dil_shift: f64,
 }
 
 impl ElemSoa {
@@ -103,6 +107,7 @@ impl ElemSoa {
             ga,
             w: e.weights,
             v0: e.volume,
+            dil_shift: 0.0,
         }
     }
 }
@@ -268,7 +273,7 @@ fn element<A: Arith>(
         for q in 0..8 {
             v += e.w[q] * jq[q];
         }
-        let (u, p, k2) = vol.u(v / e.v0);
+        let (u, p, k2) = vol.u(v / e.v0 + e.dil_shift);
         energy += e.v0 * u;
         (u1, u2) = (p, k2);
     }
@@ -628,7 +633,7 @@ mod tests {
             let mut energy =
                 add_element(&e, &fs, &law.law, None, &mut forces, Some(&mut kb)).unwrap();
             if let Some(v) = law.mixed {
-                energy += add_mean_dilatation(&e, &fs, &v, &mut forces, Some(&mut kb))
+                energy += add_mean_dilatation(&e, &fs, &v, 0.0, &mut forces, Some(&mut kb))
                     .unwrap()
                     .0;
             }

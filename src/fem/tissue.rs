@@ -1,6 +1,6 @@
 //! Tissue elasticity of a hex8 mesh (total Lagrangian, 2×2×2 Gauss points, consistent tangent).
 use super::hex8::Hex8Ref;
-use super::incompressibility::add_mean_dilatation;
+use super::incompressibility::{add_mean_dilatation, mean_dilatation, Augmented};
 use super::kernel::{self, ElemK, ElemSoa, ElemX, FastLaw, Kernel, Sink};
 use super::material::{add_tangent_blocks, Material, Tangent, Volumetric};
 use crate::effect::{Effect, EvalCtx, EvalError};
@@ -54,6 +54,11 @@ pub struct TissueEffect {
     /// F, the gathered positions and the scatter are shared (the separate
     /// `MeanDilatationEffect` computes F a second time).
     pub mixed: Option<Volumetric>,
+    /// Nearly incompressible tissue: static solves use the moderate bulk law of these
+    /// multipliers instead of `mixed` (the target law) while they are switched on.
+    pub augmented: Option<Augmented>,
+    /// The multipliers are in use ([`Effect::use_multipliers`]).
+    multipliers_on: bool,
     slots: Vec<[SlotRef; 36]>,
     /// The elements in the lane layouts of [`super::kernel`] (F for the check, and the whole
     /// evaluation when the law is an Ī₁ law without a Gauss-point penalty).
@@ -74,6 +79,8 @@ impl TissueEffect {
             material,
             penalty,
             mixed: None,
+            augmented: None,
+            multipliers_on: false,
             slots: Vec::new(),
             soa,
             kernel: Kernel::detect(),
@@ -91,7 +98,7 @@ impl TissueEffect {
         match (self.material.isochoric_i1(), self.penalty) {
             (Some(law), None) => Some(FastLaw {
                 law,
-                mixed: self.mixed,
+                mixed: self.bulk_law(),
             }),
             _ => None,
         }
@@ -101,6 +108,41 @@ impl TissueEffect {
     pub fn with_mean_dilatation(mut self, law: Volumetric) -> Self {
         self.mixed = Some(law);
         self
+    }
+
+    /// Mixed u–P with bulk law `law` whose static solves run by the method of multipliers
+    /// ([`Augmented`]) on the moderate law `moderate` (κ_a < κ).
+    pub fn with_augmented_mean_dilatation(mut self, law: Volumetric, moderate: Volumetric) -> Self {
+        self.mixed = Some(law);
+        self.augmented = Some(Augmented::new(
+            law.kappa,
+            moderate.kappa,
+            self.elements.len(),
+        ));
+        self
+    }
+
+    /// The bulk law evaluated now: the moderate one while the multipliers are on.
+    fn bulk_law(&self) -> Option<Volumetric> {
+        match &self.augmented {
+            Some(al) if self.multipliers_on => Some(Volumetric { kappa: al.kappa_a }),
+            _ => self.mixed,
+        }
+    }
+
+    /// The dilatation shift of element `ei` (0 without multipliers).
+    fn dil_shift(&self, ei: usize) -> f64 {
+        self.soa[ei].dil_shift
+    }
+
+    /// Each element's dilatation shift from its multiplier (0 while they are off).
+    fn set_shifts(&mut self) {
+        let on = self.multipliers_on;
+        if let Some(al) = &self.augmented {
+            for (e, p) in self.soa.iter_mut().zip(&al.pressures) {
+                e.dil_shift = if on { al.shift(*p) } else { 0.0 };
+            }
+        }
     }
 }
 
@@ -161,6 +203,28 @@ impl Effect for TissueEffect {
     fn is_fem(&self) -> bool {
         true
     }
+    fn has_multipliers(&self) -> bool {
+        self.augmented.is_some()
+    }
+    fn use_multipliers(&mut self, on: bool) {
+        self.multipliers_on = on && self.augmented.is_some();
+        self.set_shifts();
+    }
+    fn update_multipliers(&mut self, ctx: &EvalCtx, init: bool) -> f64 {
+        let Some(al) = &mut self.augmented else {
+            return 0.0;
+        };
+        let mut change: f64 = 0.0;
+        for (ei, e) in self.elements.iter().enumerate() {
+            let p = al.pressures[ei];
+            let next = al.next(p, mean_dilatation(e, ctx.x), init);
+            // The force a pressure change puts on a node: Δp times about a face's area.
+            change = change.max((next - p).abs() * e.volume.powf(2.0 / 3.0));
+            al.pressures[ei] = next;
+        }
+        self.set_shifts();
+        change
+    }
     fn check(&self, ctx: &EvalCtx) -> Result<(), EvalError> {
         let gather = Gather {
             elements: &self.elements,
@@ -199,10 +263,11 @@ impl Effect for TissueEffect {
             let blocks = want_k.then_some(&mut kb);
             asm.energy +=
                 add_element(e, &fs, mat, self.penalty, &mut forces, blocks).map_err(inverted)?;
-            if let Some(law) = &self.mixed {
+            if let Some(law) = &self.bulk_law() {
                 let blocks = want_k.then_some(&mut kb);
                 let (en, _, _) =
-                    add_mean_dilatation(e, &fs, law, &mut forces, blocks).map_err(inverted)?;
+                    add_mean_dilatation(e, &fs, law, self.dil_shift(ei), &mut forces, blocks)
+                        .map_err(inverted)?;
                 asm.energy += en;
             }
             scatter_element(e, &self.slots[ei], &forces, &kb, want_k, asm);

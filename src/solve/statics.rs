@@ -48,7 +48,13 @@ pub struct SolveStats {
     pub rest_cache_hit: bool,
     /// The lagged solver ran out of iterations and exact Newton finished the solve.
     pub exact_fallback: bool,
+    /// Solves of nearly incompressible tissue: multiplier updates of the augmented Lagrangian
+    /// (each after a converged solve; 0 when the bulk law is solved directly).
+    pub multiplier_updates: usize,
 }
+
+/// Most multiplier updates a nearly incompressible solve makes before it gives up.
+pub const MAX_MULTIPLIER_UPDATES: usize = 40;
 
 pub fn inf_norm(v: &[f64]) -> f64 {
     v.iter().fold(0.0f64, |m, x| m.max(x.abs()))
@@ -237,6 +243,61 @@ impl StaticSolver {
     /// its iteration count includes the lagged budget spent. On failure `q` holds the last accepted iterate (the lowest
     /// energy reached).
     pub fn solve(
+        &mut self,
+        sys: &mut System,
+        q: &mut [f64],
+        act: &[f64; N_UNITS],
+        time: f64,
+        opt: &NewtonOptions,
+    ) -> Result<SolveStats> {
+        if sys.has_multipliers() {
+            sys.use_multipliers(true);
+            let r = self.solve_augmented(sys, q, act, time, opt);
+            sys.use_multipliers(false);
+            r
+        } else {
+            self.solve_direct(sys, q, act, time, opt)
+        }
+    }
+
+    /// Nearly incompressible tissue by the method of multipliers: the multipliers start from the
+    /// target bulk law at q, then each converged solve updates them until the update changes no
+    /// nodal force by more than the force tolerance.
+    fn solve_augmented(
+        &mut self,
+        sys: &mut System,
+        q: &mut [f64],
+        act: &[f64; N_UNITS],
+        time: f64,
+        opt: &NewtonOptions,
+    ) -> Result<SolveStats> {
+        let t0 = Instant::now();
+        sys.update_multipliers(q, time, true);
+        let mut total = SolveStats::default();
+        for _ in 0..MAX_MULTIPLIER_UPDATES {
+            let st = self.solve_direct(sys, q, act, time, opt)?;
+            total.iterations += st.iterations;
+            total.line_search_cuts += st.line_search_cuts;
+            total.shifts += st.shifts;
+            total.factorizations += st.factorizations;
+            total.rest_cache_hit |= st.rest_cache_hit;
+            total.exact_fallback |= st.exact_fallback;
+            total.residual = st.residual;
+            total.converged = st.converged;
+            total.multiplier_updates += 1;
+            if sys.update_multipliers(q, time, false) < opt.tol_force {
+                total.wall_ms = t0.elapsed().as_secs_f64() * 1e3;
+                return Ok(total);
+            }
+        }
+        Err(GlossaError::Solver(format!(
+            "static solve: the incompressibility multipliers did not settle in \
+             {MAX_MULTIPLIER_UPDATES} updates"
+        )))
+    }
+
+    /// Newton (lagged, falling back to exact) on the system as it stands.
+    fn solve_direct(
         &mut self,
         sys: &mut System,
         q: &mut [f64],

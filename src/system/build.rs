@@ -108,6 +108,17 @@ impl Default for EffectOptions {
     }
 }
 
+/// Poisson's ratio whose bulk modulus mixed u–P solves directly (the default tissue's): a stiffer
+/// bulk law (ν → 0.5) is solved by the method of multipliers on this one.
+pub const MODERATE_POISSON: f64 = 0.49;
+
+/// The moderate bulk law the multipliers iterate on, when `law` is stiffer than ν = 0.49 at
+/// shear modulus `mu` (None: `law` is solved directly).
+fn moderate_bulk_law(mu: f64, law: Volumetric) -> Option<Volumetric> {
+    let moderate = Volumetric::from_poisson(mu, MODERATE_POISSON);
+    (law.kappa > moderate.kappa * (1.0 + 1e-9)).then_some(moderate)
+}
+
 pub fn build_system(model: &Model, opt: &EffectOptions) -> System {
     let sp = &model.speaker;
     let m = &sp.material;
@@ -122,13 +133,17 @@ pub fn build_system(model: &Model, opt: &EffectOptions) -> System {
         MaterialKind::Linear => Arc::new(LinearDeviatoric { mu }),
         MaterialKind::Corotated => Arc::new(CorotatedLinear { mu }),
     };
-    let law = Volumetric::from_poisson(material.shear_modulus(), nu);
+    let mu_tissue = material.shear_modulus();
+    let law = Volumetric::from_poisson(mu_tissue, nu);
     let mut effects: Vec<Box<dyn Effect>> = Vec::new();
     let penalty = (opt.incompressibility == Incompressibility::Penalty).then_some(law);
     // Mixed u–P runs in the tissue's pass (one F per Gauss point, one scatter per element).
     let tissue = TissueEffect::new(model.elements.clone(), material, penalty);
     effects.push(Box::new(match opt.incompressibility {
-        Incompressibility::MixedUp => tissue.with_mean_dilatation(law),
+        Incompressibility::MixedUp => match moderate_bulk_law(mu_tissue, law) {
+            Some(moderate) => tissue.with_augmented_mean_dilatation(law, moderate),
+            None => tissue.with_mean_dilatation(law),
+        },
         _ => tissue,
     }));
     for u in 0..N_UNITS {

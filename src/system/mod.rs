@@ -191,6 +191,36 @@ impl System {
         }
     }
 
+    /// Whether any effect carries augmented-Lagrangian multipliers (nearly incompressible
+    /// tissue, [`crate::fem::incompressibility::Augmented`]).
+    pub fn has_multipliers(&self) -> bool {
+        self.effects.iter().any(|e| e.has_multipliers())
+    }
+
+    /// Evaluate with the multipliers (`true`) or the target bulk law directly (`false`).
+    pub fn use_multipliers(&mut self, on: bool) {
+        for e in self.effects.iter_mut() {
+            e.use_multipliers(on);
+        }
+    }
+
+    /// Update every effect's multipliers from the state q (`init`: from the target law at q).
+    /// Returns the largest change of a nodal force the update makes (N).
+    pub fn update_multipliers(&mut self, q: &[f64], time: f64, init: bool) -> f64 {
+        self.points.positions(q, &mut self.x);
+        let act = [0.0; N_UNITS];
+        let ctx = EvalCtx {
+            x: &self.x,
+            q,
+            activations: &act,
+            time,
+        };
+        self.effects
+            .iter_mut()
+            .map(|e| e.update_multipliers(&ctx, init))
+            .fold(0.0, f64::max)
+    }
+
     /// Whether any effect is a unilateral contact.
     pub fn has_contact(&self) -> bool {
         self.effects.iter().any(|e| e.is_contact())

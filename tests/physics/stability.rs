@@ -109,15 +109,16 @@ fn case1_nearly_incompressible_does_not_lock() {
     );
 }
 
-/// Case 1b: the strongest pattern the tests ship (the /k/ seal, contact on) at ν = 0.4999
-/// converges statically (the lagged solver runs out and exact Newton finishes) and keeps the
-/// tongue volume within 0.1 %. (Its equilibrium from rest is 0.19 cm from the ν = 0.49 one: a
-/// different branch, see docs/design/solver.md; printed, not asserted.)
+/// Case 1b: the strongest pattern the tests ship (the /k/ seal, contact on) at ν = 0.495,
+/// 0.499 and 0.4999 converges statically (the bulk law solved by the method of multipliers),
+/// keeps the tongue volume within 0.1 % at 0.4999, is an equilibrium of the target law itself
+/// (its residual evaluated with that law directly), and converges as ν → ½: each equilibrium
+/// lies within 0.06 cm of the ν = 0.49 one and the last step in ν moves it less than the first.
 #[test]
 fn case1b_strongest_pattern_nearly_incompressible_converges() {
     let a = glossa::muscle::units::parse_activations(common::VELAR_SEAL).unwrap();
     let mut postures = Vec::new();
-    for nu in [0.49, 0.4999] {
+    for nu in [0.49, 0.495, 0.499, 0.4999] {
         let mut s = sim(EffectOptions {
             poisson: Some(nu),
             contact: ContactPair::ALL.to_vec(),
@@ -126,14 +127,25 @@ fn case1b_strongest_pattern_nearly_incompressible_converges() {
         let v0 = s.tongue_volume();
         let st = s.equilibrate(&a, 0.0).unwrap();
         let dv = s.tongue_volume() / v0 - 1.0;
+        let mut ev = s.system.new_eval();
+        let q = s.q.clone();
+        s.system.evaluate(&q, &a, 0.0, false, &mut ev).unwrap();
+        let residual = ev.force.iter().fold(0.0f64, |m, f| m.max(f.abs()));
         eprintln!(
-            "ν {nu}: {} iterations, {} factorisations, volume change {:.3} %",
+            "ν {nu}: {} iterations, {} factorisations, {} multiplier updates, volume change \
+             {:.3} %, residual under the target law {residual:.2e} N",
             st.iterations,
             st.factorizations,
+            st.multiplier_updates,
             dv * 100.0
         );
         assert!(st.converged && finite(&s.posture()), "ν {nu}: {st:?}");
-        if nu > 0.49 {
+        assert_eq!(st.multiplier_updates > 0, nu > 0.49, "ν {nu}: {st:?}");
+        assert!(
+            residual < 1e-5,
+            "ν {nu}: residual {residual:e} N under the target law"
+        );
+        if nu > 0.499 {
             assert!(
                 dv.abs() < 1e-3,
                 "ν {nu}: volume changed by {:.3} %",
@@ -142,8 +154,16 @@ fn case1b_strongest_pattern_nearly_incompressible_converges() {
         }
         postures.push(s.posture());
     }
-    let d = postures[0].max_distance(&postures[1]);
-    eprintln!("ν 0.49 vs 0.4999: largest point difference {d:.4} cm");
+    let from_049: Vec<f64> = postures
+        .iter()
+        .map(|p| postures[0].max_distance(p))
+        .collect();
+    let last_step = postures[2].max_distance(&postures[3]);
+    eprintln!(
+        "largest point difference from ν 0.49: {from_049:.4?} cm; 0.499 → 0.4999 {last_step:.4} cm"
+    );
+    assert!(from_049.iter().all(|d| *d < 0.06), "{from_049:?}");
+    assert!(last_step < from_049[1], "{last_step} vs {from_049:?}");
 }
 
 /// Case 2: all 18 units at a = 1 (on the thesis's force scale, as `common::act`) at once,
