@@ -1,4 +1,4 @@
-//! Formant targets and the perceptual scale the auditory loop measures their error in (issue 23).
+//! Formant targets and the perceptual scale the auditory loop measures their error in.
 //!
 //! Scale: **log-Hz**. The error of formant i is ln(F_i / T_i), and the loop minimises the mean
 //! square over the given formants. Why log-Hz rather than Bark: formant difference limens are

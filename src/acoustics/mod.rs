@@ -1,4 +1,4 @@
-//! Vocal-tract acoustics from an area function (issue 7): a frequency-domain chain-matrix tube
+//! Vocal-tract acoustics from an area function: a frequency-domain chain-matrix tube
 //! model (Sondhi & Schroeter 1987), formants and bandwidths, vowel synthesis and WAV output.
 //!
 //! SI units inside (m, m², s, Pa, m³/s); centimetres only at the edges (CSV, CLI, JSON).

@@ -1,4 +1,4 @@
-//! Time-domain synthesis on a time-varying area function (issue 24): a Kelly–Lochbaum
+//! Time-domain synthesis on a time-varying area function: a Kelly–Lochbaum
 //! reflection-type line (Kelly & Lochbaum 1962; the staggered half-sample form of Liljencrants
 //! 1985 and Story 1995) with the same losses as the chain-matrix model of [`super::tube`]
 //! (Sondhi & Schroeter 1987): yielding walls as a lumped mass–resistance–stiffness shunt at every

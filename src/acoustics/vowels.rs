@@ -1,7 +1,7 @@
 //! The Japanese vowel space used to judge synthesized vowels: the observed adult male means of
 //! thesis Table 5.3 (also in `shared/reference/area-functions/README.md`) and the distance by
 //! which a tract's formants are assigned to the nearest of them (the thesis's listening test,
-//! done by measurement; issue 7).
+//! done by measurement).
 //!
 //! Distance: Euclidean in (ln F1, ln F2). Log frequency because formant discrimination is
 //! roughly proportional (Weber-like, as Bark is above ~500 Hz), so a 50 Hz F1 error counts more

@@ -1,4 +1,4 @@
-//! Auditory feedback (issue 23; thesis §6.3's first future work): reach formant targets by
+//! Auditory feedback (thesis §6.3's first future work): reach formant targets by
 //! correcting the articulatory target — the 6-D PCA posture and the lip tube — and letting the
 //! somatosensory machinery (the feedback loop of Fig. 4.4, or the feedforward mapping refined by
 //! it) reach each corrected target.

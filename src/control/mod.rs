@@ -1,4 +1,4 @@
-//! Controllers that find an activation pattern reaching a 12-point posture target (issue 5):
+//! Controllers that find an activation pattern reaching a 12-point posture target:
 //! the feedback error learning loop of thesis Fig. 4.4 (Eq. 4.5–4.10) in [`feedback`], and for
 //! comparison the ArtiSynth-style bounded least-squares inverse (Stavness et al. 2012) in [`qp`].
 //! Both drive a [`Simulator`] to static equilibrium and keep every simulated (activation,
@@ -178,7 +178,7 @@ fn settle_direct_or_ramp(
 
 /// The history as CSV: `iteration,accepted,distance_cm`, the 18 activations (thesis order), then
 /// the posture in the corpus's column order `tx1..tx11,jx,ty1..ty11,jy` (cm) — the same layout
-/// as `glossa corpus`, so issue 6 can read both.
+/// as `glossa corpus`, so the feedforward training can read both.
 pub fn history_csv(h: &[Iterate]) -> String {
     let mut s = String::from("iteration,accepted,distance_cm");
     for n in UNIT_NAMES {

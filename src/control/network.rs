@@ -121,7 +121,7 @@ pub fn permutation(n: usize, seed: u64) -> Vec<usize> {
     p
 }
 
-/// Split 0..n at random into (train, test) with `test_fraction` in the test part (issue 6: 70/30).
+/// Split 0..n at random into (train, test) with `test_fraction` in the test part (70/30).
 pub fn split(n: usize, test_fraction: f64, seed: u64) -> (Vec<usize>, Vec<usize>) {
     let p = permutation(n, seed);
     let n_test = ((n as f64) * test_fraction).round() as usize;

@@ -1,5 +1,5 @@
-//! The articulatory target generator of thesis Fig. 3.1's motor plan, learned from the corpus
-//! (issue 23): formants → a 6-D PCA posture target and a lip tube, the auditory loop's first
+//! The articulatory target generator of thesis Fig. 3.1's motor plan, learned from the corpus:
+//! formants → a 6-D PCA posture target and a lip tube, the auditory loop's first
 //! guess; and the local sensitivity of the formants to that target, its first model of how a
 //! target change sounds.
 //!

@@ -1,4 +1,4 @@
-//! Sampling the model's reachable vowels (issue 23): a posture from the corpus sampler
+//! Sampling the model's reachable vowels: a posture from the corpus sampler
 //! (`posture::corpus::sample_activation`, solved from rest with contact on, as a reach is), its
 //! tract, and that tract under several lip tubes drawn within the physiological bounds of
 //! `control::tract` (area log-uniform, length uniform): the tongue sets the cavities, the lips

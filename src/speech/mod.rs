@@ -1,4 +1,4 @@
-//! Speech (issue 24): a phoneme string or a score → motor plan → activation time course →
+//! Speech: a phoneme string or a score → motor plan → activation time course →
 //! dynamics with contact → the moving tract's area function every step → time-domain synthesis
 //! (`acoustics::synth_td`) → sound, EPG frames and a report per acoustic segment.
 pub mod execute;

@@ -35,7 +35,7 @@ impl Mode {
 /// Who sets the activations: the user (manual) or a controller (one iteration per step): the
 /// QP inverse, the feedback loop (thesis Fig. 4.4), the learned feedforward mapping (§4.3) or
 /// integrated control (feedforward, then feedback; Fig. 5.9), or the auditory loop toward a
-/// formant target (issue 23).
+/// formant target.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Controller {
     /// The user sets the activations.

@@ -1,4 +1,4 @@
-//! Timing of one area-function extraction (issue 7: under 5 ms at level 1): the default model
+//! Timing of one area-function extraction: the default model
 //! at rest, median over repetitions (the median resists scheduler noise on a shared machine).
 use super::{Extractor, Walls};
 use crate::model::Model;

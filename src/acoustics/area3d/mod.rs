@@ -1,4 +1,4 @@
-//! The vocal-tract area function of the 3D model (thesis §2.5.2, Fig. 2.13–2.15; issue 7):
+//! The vocal-tract area function of the 3D model (thesis §2.5.2, Fig. 2.13–2.15):
 //! a midline from the glottis to the incisors for the current configuration, grid planes
 //! perpendicular to it at equal spacing, and in each plane the airway's area — inside the rigid
 //! wall (pharynx, velum, palate with its lateral vault, larynx, lateral walls at the oral and
