@@ -2,6 +2,7 @@
 //! of the predictor polynomial by companion-matrix eigenvalues). An independent check of the
 //! synthesis: it sees only samples, not the tube model.
 use super::formants::Formant;
+use crate::error::{GlossaError, Result};
 use nalgebra::DMatrix;
 use std::f64::consts::PI;
 
@@ -98,6 +99,77 @@ pub fn track_formants(x: &[f64], fs: f64, order: usize, f_max: f64, count: usize
         .collect()
 }
 
+/// Band-limited resampling of `x` from `fs_in` to `fs_out` Hz: each output sample is the input
+/// under a Hann-windowed sinc (±32 zero crossings of the lower Nyquist, cut off at 95 % of it).
+pub fn resample(x: &[f64], fs_in: f64, fs_out: f64) -> Vec<f64> {
+    if fs_in == fs_out {
+        return x.to_vec();
+    }
+    let cutoff = 0.95 * 0.5 * fs_in.min(fs_out) / fs_in; // cycles per input sample
+    let half = (32.0 / (2.0 * cutoff)).ceil() as isize;
+    let n_out = (x.len() as f64 * fs_out / fs_in).floor() as usize;
+    (0..n_out)
+        .map(|k| {
+            let t = k as f64 * fs_in / fs_out;
+            let centre = t.floor() as isize;
+            let mut acc = 0.0;
+            for i in (centre - half).max(0)..=(centre + half).min(x.len() as isize - 1) {
+                let d = t - i as f64;
+                let arg = 2.0 * cutoff * d;
+                let sinc = if arg.abs() < 1e-12 {
+                    1.0
+                } else {
+                    (PI * arg).sin() / (PI * arg)
+                };
+                let window = 0.5 + 0.5 * (PI * d / (half as f64 + 1.0)).cos();
+                acc += x[i as usize] * 2.0 * cutoff * sinc * window;
+            }
+            acc
+        })
+        .collect()
+}
+
+/// Rate the vowel analysis runs at (Hz): twice the highest formant sought, as Praat's default
+/// for adult male voices (maximum formant 5000 Hz).
+pub const VOWEL_ANALYSIS_HZ: f64 = 10_000.0;
+
+/// F1–F3 (Hz) of a steady vowel recording: resampled to [`VOWEL_ANALYSIS_HZ`], LPC of order 12
+/// (2 + fs/kHz) over 40 ms frames, the medians over the middle 80 % ([`track_formants`]).
+/// Too short, silent, non-finite or formantless input is an error naming the problem.
+pub fn vowel_formants(x: &[f64], fs: f64) -> Result<[f64; 3]> {
+    let secs = x.len() as f64 / fs;
+    if !(fs.is_finite() && fs >= 8000.0) {
+        return Err(GlossaError::Invalid(format!(
+            "sample rate {fs} Hz: at least 8000 Hz is needed to measure F1–F3"
+        )));
+    }
+    if secs < 0.1 {
+        return Err(GlossaError::Invalid(format!(
+            "{secs:.3} s of audio: a steady vowel of at least 0.1 s is needed"
+        )));
+    }
+    if x.iter().any(|v| !v.is_finite()) {
+        return Err(GlossaError::Invalid(
+            "the audio has non-finite samples".into(),
+        ));
+    }
+    let rms = (x.iter().map(|v| v * v).sum::<f64>() / x.len() as f64).sqrt();
+    if rms < 1e-4 {
+        return Err(GlossaError::Invalid(format!(
+            "the audio is silent (RMS {:.1} dBFS)",
+            20.0 * rms.max(1e-12).log10()
+        )));
+    }
+    let y = resample(x, fs, VOWEL_ANALYSIS_HZ);
+    let f = track_formants(&y, VOWEL_ANALYSIS_HZ, 12, 0.5 * VOWEL_ANALYSIS_HZ, 3);
+    match f[..] {
+        [f1, f2, f3] if f1 < f2 && f2 < f3 => Ok([f1, f2, f3]),
+        _ => Err(GlossaError::Invalid(
+            "no steady vowel formants found (F1–F3 in the middle 80 % of the audio)".into(),
+        )),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -121,5 +193,41 @@ mod tests {
         assert!(a.iter().all(|v| v.is_finite()));
         let t = track_formants(&y, fs, 2, 5000.0, 1);
         assert!((t[0] / f - 1.0).abs() < 0.02, "{t:?}");
+    }
+
+    /// Resampling keeps a tone below both Nyquists (amplitude and frequency) and removes one
+    /// above the output's.
+    #[test]
+    fn resampling_keeps_the_band_and_removes_aliases() {
+        let (fs_in, fs_out) = (44_100.0, 10_000.0);
+        let tone = |f: f64| -> Vec<f64> {
+            (0..44_100)
+                .map(|i| (2.0 * PI * f * i as f64 / fs_in).sin())
+                .collect()
+        };
+        let rms = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt();
+        let kept = resample(&tone(1000.0), fs_in, fs_out);
+        let mid = &kept[1000..9000];
+        assert!((rms(mid) * 2f64.sqrt() - 1.0).abs() < 0.01, "{}", rms(mid));
+        let zero_crossings = mid.windows(2).filter(|w| w[0] < 0.0 && w[1] >= 0.0).count();
+        assert!(
+            (zero_crossings as f64 - 800.0).abs() <= 1.0,
+            "{zero_crossings}"
+        );
+        let alias = resample(&tone(7000.0), fs_in, fs_out);
+        assert!(
+            rms(&alias[1000..9000]) < 0.01,
+            "{}",
+            rms(&alias[1000..9000])
+        );
+    }
+
+    /// Bad audio is refused with a reason: too short, silent, too low a rate.
+    #[test]
+    fn vowel_formants_refuses_bad_audio() {
+        let err = |x: &[f64], fs| vowel_formants(x, fs).unwrap_err().to_string();
+        assert!(err(&[0.1; 800], 16_000.0).contains("at least 0.1 s"));
+        assert!(err(&[0.0; 16_000], 16_000.0).contains("silent"));
+        assert!(err(&[0.1; 16_000], 4_000.0).contains("sample rate"));
     }
 }

@@ -27,16 +27,31 @@ pub fn write_wav(path: &Path, samples: &[f64], sample_rate: u32) -> Result<()> {
     w.finalize().map_err(io)
 }
 
-/// Reads a mono 16-bit WAV back as samples in [−1, 1) and its sample rate.
+/// Reads a WAV (integer PCM of 8–32 bits or 32-bit float, any number of channels, mixed down to
+/// mono) as samples in [−1, 1] and its sample rate.
 pub fn read_wav(path: &Path) -> Result<(u32, Vec<f64>)> {
     let name = path.display().to_string();
-    let mut r =
-        hound::WavReader::open(path).map_err(|e| GlossaError::Invalid(format!("{name}: {e}")))?;
-    let rate = r.spec().sample_rate;
-    let samples = r
-        .samples::<i16>()
-        .map(|s| s.map(|v| v as f64 / 32768.0))
-        .collect::<std::result::Result<Vec<f64>, _>>()
-        .map_err(|e| GlossaError::Invalid(format!("{name}: {e}")))?;
-    Ok((rate, samples))
+    let bad = |e: hound::Error| GlossaError::Invalid(format!("{name}: {e}"));
+    let mut r = hound::WavReader::open(path).map_err(bad)?;
+    let spec = r.spec();
+    let channels = spec.channels.max(1) as usize;
+    let interleaved: Vec<f64> = match spec.sample_format {
+        hound::SampleFormat::Float => r
+            .samples::<f32>()
+            .map(|s| s.map(f64::from))
+            .collect::<std::result::Result<_, _>>()
+            .map_err(bad)?,
+        hound::SampleFormat::Int => {
+            let scale = 2f64.powi(i32::from(spec.bits_per_sample) - 1);
+            r.samples::<i32>()
+                .map(|s| s.map(|v| f64::from(v) / scale))
+                .collect::<std::result::Result<_, _>>()
+                .map_err(bad)?
+        }
+    };
+    let mono = interleaved
+        .chunks(channels)
+        .map(|c| c.iter().sum::<f64>() / channels as f64)
+        .collect();
+    Ok((spec.sample_rate, mono))
 }

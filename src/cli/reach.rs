@@ -50,26 +50,42 @@ pub enum Mode {
 ///   glossa reach --target my.csv --threshold 0.03 --muscles extrinsic
 ///   glossa reach --target o --perturb jaw:0,-5,0 --controller qp
 ///   glossa reach --area-function fant_i.csv --json
+///   glossa reach --formants 700,1200 --json
+///   glossa reach --wav my_a.wav --json
 #[derive(Debug, Args)]
 pub struct ReachArgs {
     /// A CSV of 12 rows x_cm,y_cm (tongue tip → root, then the incisor) or a vowel a|i|u|e|o.
     #[arg(
         long,
-        required_unless_present_any = ["area_function", "formants"],
-        conflicts_with_all = ["area_function", "formants"]
+        required_unless_present_any = ["area_function", "formants", "wav"],
+        conflicts_with_all = ["area_function", "formants", "wav"]
     )]
     pub target: Option<String>,
     /// Formants to reach, Hz: F1,F2 or F1,F2,F3 (the auditory loop: it corrects the PCA
     /// posture target and the lip tube until each is within 3 %, or no move improves).
-    #[arg(long, value_name = "F1,F2[,F3]", conflicts_with = "area_function")]
+    #[arg(
+        long,
+        value_name = "F1,F2[,F3]",
+        group = "auditory",
+        conflicts_with = "area_function"
+    )]
     pub formants: Option<String>,
-    /// With --formants: `auto` (the default) fits the lip tube, a vowel (a i u e o) holds its
-    /// tube.
-    #[arg(long, requires = "formants")]
+    /// A recording of a steady vowel: its F1–F3 (LPC at 10 kHz over the middle 80 %) become the
+    /// formant target (acoustic-to-articulatory inversion of a sound).
+    #[arg(
+        long,
+        value_name = "FILE.wav",
+        group = "auditory",
+        conflicts_with = "area_function"
+    )]
+    pub wav: Option<PathBuf>,
+    /// With --formants or --wav: `auto` (the default) fits the lip tube, a vowel (a i u e o)
+    /// holds its tube.
+    #[arg(long, requires = "auditory")]
     pub lips: Option<String>,
-    /// With --formants: the vowel-space samples the target generator learns from (default
-    /// runs/demo/vowel-space, built on first use).
-    #[arg(long, value_name = "DIR", requires = "formants")]
+    /// With --formants or --wav: the vowel-space samples the target generator learns from
+    /// (default runs/demo/vowel-space, built on first use).
+    #[arg(long, value_name = "DIR", requires = "auditory")]
     pub vowel_space: Option<PathBuf>,
     /// A measured tract to reach (articulatory inversion): `length_cm,area_cm2` rows from the
     /// glottis to the lips, as `glossa acoustics` reads. The activations and a lip tube whose
@@ -340,6 +356,14 @@ struct Plant {
     rest_q: Vec<f64>,
 }
 
+/// The formant target of a steady vowel recording, as `--formants` takes it ("F1,F2,F3").
+fn wav_formant_spec(path: &std::path::Path) -> Result<String> {
+    let (rate, samples) = crate::acoustics::wav::read_wav(path)?;
+    let f = crate::acoustics::lpc::vowel_formants(&samples, f64::from(rate))
+        .map_err(|e| GlossaError::Invalid(format!("{}: {e}", path.display())))?;
+    Ok(format!("{:.1},{:.1},{:.1}", f[0], f[1], f[2]))
+}
+
 /// `glossa reach`.
 pub fn run(args: &ReachArgs) -> Result<()> {
     if let Some(path) = &args.area_function {
@@ -347,6 +371,9 @@ pub fn run(args: &ReachArgs) -> Result<()> {
     }
     if let Some(spec) = &args.formants {
         return super::reach_formants::run(args, spec);
+    }
+    if let Some(wav) = &args.wav {
+        return super::reach_formants::run(args, &wav_formant_spec(wav)?);
     }
     let req = request(args)?;
     let (model_path, pm) = load_named(args.model.as_deref(), req.uses_mapping)?;

@@ -211,3 +211,105 @@ fn the_plane_has_f2_decreasing_to_the_right_and_f1_increasing_downward() {
     // /i/ (high F2, low F1) is left of and above /a/.
     assert!(c[0].0 < c[1].0 && c[0].1 < c[1].1, "{c:?}");
 }
+
+/// F1–F3 of a WAV by Praat's Burg analysis (maximum formant 5000 Hz) at its middle, through
+/// parselmouth; None (and a notice) when python3 with parselmouth is not installed.
+fn praat_formants(wav: &std::path::Path) -> Option<Vec<f64>> {
+    let script = "import sys, parselmouth\n\
+        s = parselmouth.Sound(sys.argv[1]); f = s.to_formant_burg(maximum_formant=5000)\n\
+        print(*[f.get_value_at_time(i, s.duration / 2) for i in (1, 2, 3)])";
+    let out = std::process::Command::new("python3")
+        .args(["-c", script])
+        .arg(wav)
+        .output()
+        .ok()
+        .filter(|o| o.status.success());
+    let Some(out) = out else {
+        eprintln!("skipped the Praat cross-check: python3 with parselmouth is not installed");
+        return None;
+    };
+    let text = String::from_utf8_lossy(&out.stdout);
+    Some(
+        text.split_whitespace()
+            .filter_map(|v| v.parse().ok())
+            .collect(),
+    )
+}
+
+/// `reach --wav`: the model's own five vowels, synthesized (`glossa acoustics --target V --wav`),
+/// are measured by the 10 kHz LPC within 4 % of their tracts' F1–F3 and within 1.5 % of Praat's
+/// Burg formants (when parselmouth is installed); reaching the measured formants lands each of
+/// /a e o u/ within 5 % of its source tract (the round trip). /i/'s reach stops at
+/// no-improvement with F2 7 % low (as `reach --formants` on its tract's formants); printed.
+#[test]
+fn synthesized_vowels_round_trip_through_their_wav() {
+    for v in ["a", "e", "i", "o", "u"] {
+        let wav = tmp(&format!("roundtrip-{v}.wav"));
+        let out = glossa(&[
+            "acoustics",
+            "--target",
+            v,
+            "--wav",
+            wav.to_str().unwrap(),
+            "--json",
+        ]);
+        let src: Vec<f64> = crate::common::json_ok(&out)["formants_hz"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .take(3)
+            .map(|f| f.as_f64().unwrap())
+            .collect();
+        let (rate, samples) = glossa::acoustics::wav::read_wav(&wav).unwrap();
+        let measured = glossa::acoustics::lpc::vowel_formants(&samples, f64::from(rate)).unwrap();
+        let off = |a: &[f64], b: &[f64]| -> Vec<f64> {
+            a.iter()
+                .zip(b)
+                .map(|(x, y)| 100.0 * (x / y - 1.0))
+                .collect()
+        };
+        let lpc_err = off(&measured, &src);
+        eprintln!("/{v}/: tract {src:.0?} Hz, LPC {measured:.0?} Hz ({lpc_err:+.1?} %)");
+        assert!(
+            lpc_err.iter().all(|e| e.abs() < 4.0),
+            "/{v}/ LPC {lpc_err:?}"
+        );
+        if let Some(praat) = praat_formants(&wav) {
+            let d = off(&measured, &praat);
+            eprintln!("/{v}/: Praat {praat:.0?} Hz, LPC − Praat {d:+.2?} %");
+            assert!(
+                d.len() == 3 && d.iter().all(|e| e.abs() < 1.5),
+                "/{v}/ vs Praat {d:?}"
+            );
+        }
+        let r = reach(&FormantTarget::new(measured.to_vec()).unwrap());
+        let trip = off(&r.formants_hz[..3], &src);
+        eprintln!("/{v}/: round trip {trip:+.1?} % ({:?})", r.stop_reason);
+        if v != "i" {
+            assert!(
+                trip.iter().all(|e| e.abs() < 5.0),
+                "/{v}/ round trip {trip:?}"
+            );
+        }
+    }
+}
+
+/// `reach --wav` refuses a missing, too short or silent recording with one line, exit 2.
+#[test]
+fn bad_wav_is_one_line_and_exit_2() {
+    let short = tmp("short.wav");
+    glossa::acoustics::wav::write_wav(&short, &[0.1; 800], 16_000).unwrap();
+    let silent = tmp("silent.wav");
+    glossa::acoustics::wav::write_wav(&silent, &[0.0; 16_000], 16_000).unwrap();
+    for (path, says) in [
+        ("/nonexistent/a.wav", "/nonexistent/a.wav"),
+        (short.to_str().unwrap(), "at least 0.1 s"),
+        (silent.to_str().unwrap(), "silent"),
+    ] {
+        let out = glossa(&["reach", "--wav", path]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{path}: {err}");
+        assert_eq!(err.trim().lines().count(), 1, "{path}: {err}");
+        assert!(err.contains(says), "{path}: {err}");
+    }
+}
