@@ -20,6 +20,7 @@ pub mod reach;
 pub mod reach_area;
 pub mod reach_formants;
 pub mod record_flags;
+pub mod record_replay;
 pub mod reproduce;
 pub mod run;
 // Exempt from the missing-docs lint until its items are documented.

@@ -159,22 +159,19 @@ fn reach_report(args: &ReachArgs, spec: &str) -> Result<FormantReachReport> {
         wall_ms,
         steps: r.steps,
     };
-    record(
-        args,
-        &mut sim,
-        &rest_q,
-        &rep,
-        &pm.reconstruct(&r.target_coords),
-    )?;
+    let target = pm.reconstruct(&r.target_coords);
+    record(args, &mut sim, &rest_q, &rep, &req.target, &target)?;
     Ok(rep)
 }
 
-/// With `--record`: the accepted auditory iterations, replayed from rest toward `target`.
+/// With `--record`: the accepted auditory iterations, replayed from rest toward `target`, and
+/// their formants beside the formant target ([`log_formants`]).
 fn record(
     args: &ReachArgs,
     sim: &mut crate::sim::Simulator,
     rest_q: &[f64],
     rep: &FormantReachReport,
+    formants: &FormantTarget,
     target: &crate::posture::Posture,
 ) -> Result<()> {
     let mut rec = args.rec.open(sim)?;
@@ -194,8 +191,57 @@ fn record(
         let lips = (rep.lips_mode != "auto").then_some(rep.lips_mode.as_str());
         let zero = [0.0; N_UNITS];
         crate::record::replay::replay_reach(rr, sim, rest_q, &zero, &accepted, target, lips, 0)?;
+        #[cfg(feature = "record")]
+        log_formants(rr, &rep.steps, formants);
+        #[cfg(not(feature = "record"))]
+        let _ = formants; // a recorder does not exist without the feature
     }
     crate::record::finish(rec)
+}
+
+/// On the `iteration` timeline of the replayed frames (an accepted step `i` at `i + 1`): the
+/// reached formants (`formants/reached`, one instance per given formant), the target
+/// (`formants/target`), the errors (`formants/error_pct`, %), and the F1–F2 path so far as
+/// points (F2 across, F1 down, Hz; `f1_f2/path`) beside the target (`f1_f2/target`).
+#[cfg(feature = "record")]
+fn log_formants(rec: &mut crate::record::Recorder, steps: &[AuditoryStep], target: &FormantTarget) {
+    use super::record_replay::speech::scalars;
+    let steps: Vec<AuditoryStep> = steps.iter().filter(|s| s.accepted).cloned().collect();
+    let target = target.clone();
+    rec.log(move |out| {
+        let n = target.hz.len();
+        let at = || {
+            let it = steps.iter().map(|s| s.iteration as i64 + 1);
+            rerun::TimeColumn::new_sequence(crate::record::ITERATION_TIMELINE, it)
+        };
+        let named = |suffix: &str| {
+            let names = (1..=n).map(|k| format!("F{k}{suffix}"));
+            rerun::SeriesLines::new().with_names(names)
+        };
+        out.log_static("formants/reached", &named(""))?;
+        out.log_static("formants/target", &named(" target"))?;
+        out.log_static("formants/error_pct", &named(" error %"))?;
+        let reached = steps.iter().flat_map(|s| s.formants_hz[..n].to_vec());
+        scalars(out, "formants/reached", at(), reached.collect(), n)?;
+        let goal = steps.iter().flat_map(|_| target.hz.clone());
+        scalars(out, "formants/target", at(), goal.collect(), n)?;
+        let err = steps.iter().flat_map(|s| target.error_pct(&s.formants_hz));
+        scalars(out, "formants/error_pct", at(), err.collect(), n)?;
+        let point = |f: &[f64]| [f[1] as f32, f[0] as f32];
+        out.log_static(
+            "f1_f2/target",
+            &rerun::Points2D::new([point(&target.hz)])
+                .with_radii([12.0])
+                .with_colors([rerun::Color::from_rgb(230, 60, 40)]),
+        )?;
+        let path = (1..=steps.len()).flat_map(|k| steps[..k].iter().map(|s| point(&s.formants_hz)));
+        let radii = rerun::Points2D::update_fields().with_radii([8.0]);
+        out.log_static("f1_f2/path", &radii)?;
+        let cols = rerun::Points2D::update_fields()
+            .with_positions(path)
+            .columns(1..=steps.len())?;
+        out.send_columns("f1_f2/path", [at()], cols)
+    });
 }
 
 /// The auditory steps as CSV: one row per iteration (the first guess is 0).

@@ -17,6 +17,7 @@ Examples:
   glossa speak \"a i u e o\" --wav aiueo.wav
   glossa speak \"a k a\" --rate 3 --f0 110 --epg aka_epg.csv --json
   glossa speak --score data/scores/aka.toml --wav aka.wav
+  glossa speak \"a k a\" --rate 6 --record aka.rrd   (view with `rerun recordings/aka.rrd`)
 
 Phonemes: the vowels a i u e o and the stops k g (velar) t d (alveolar); g and d keep voicing
 through the closure. Each vowel (with a stop before it) is one syllable at --rate.";
@@ -57,6 +58,9 @@ pub struct SpeakArgs {
     /// Print the report as one JSON object.
     #[arg(long)]
     pub json: bool,
+    /// The recording of the utterance (`--record FILE.rrd` and its options).
+    #[command(flatten)]
+    pub rec: crate::record::RecordArgs,
 }
 
 /// The checked request: a plan, its label and the options.
@@ -92,8 +96,18 @@ fn request(args: &SpeakArgs) -> Result<Request> {
 /// `glossa speak`.
 pub fn run(args: &SpeakArgs) -> Result<()> {
     let req = request(args)?;
+    if let Some(name) = &args.rec.record {
+        crate::record::resolve_path(name)?;
+        crate::record::prepare()?;
+    }
     let mut sim = speaking_simulator()?;
-    let u = speak(&mut sim, &req.plan, &req.label, &req.opts)?;
+    let u = match args.rec.open(&sim)? {
+        #[cfg(feature = "record")]
+        Some(rec) => super::record_replay::speech::speak_recorded(
+            rec, &mut sim, &req.plan, &req.label, &req.opts, &args.rec,
+        )?,
+        _ => speak(&mut sim, &req.plan, &req.label, &req.opts)?,
+    };
     if let Some(path) = &args.wav {
         write_wav(path, &normalised(&u.samples, PEAK), req.opts.sample_rate)?;
     }

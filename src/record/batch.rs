@@ -64,6 +64,7 @@ impl Rows {
 /// One scalar entity (`distance_cm`, `activation` with its 18 instances, F1–F4, …): a row only
 /// for frames whose values are all finite (no NaN in the file, and the instances stay what they
 /// name), so its rows are a subset of the frames.
+#[derive(Default)]
 struct Series {
     path: &'static str,
     rows: Rows,
@@ -170,9 +171,7 @@ impl Batch {
     pub fn new(scene: &Scene) -> Batch {
         let series = SERIES.map(|path| Series {
             path,
-            rows: Rows::default(),
-            v: Vec::new(),
-            lens: Vec::new(),
+            ..Series::default()
         });
         let strip_lens = scene.fibres().iter().flatten().map(|fb| fb.points.len());
         Batch {

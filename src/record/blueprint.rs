@@ -3,8 +3,8 @@
 use super::file::{Out, WriteError, WriteResult};
 use super::APP_ID;
 use rerun::blueprint::{
-    BarChartView, Blueprint, BlueprintActivation, ContainerLike, Horizontal, Spatial3DView, Tabs,
-    TimeSeriesView, Vertical,
+    BarChartView, Blueprint, BlueprintActivation, ContainerLike, Horizontal, Spatial2DView,
+    Spatial3DView, Tabs, TextLogView, TimeSeriesView, Vertical,
 };
 use rerun::external::re_log_types::{LogMsg, StoreKind};
 use std::sync::OnceLock;
@@ -15,6 +15,9 @@ pub fn layout() -> Blueprint {
     let series = |name: &str, origin: &str| -> ContainerLike {
         TimeSeriesView::new(name).with_origin(origin).into()
     };
+    let view2d = |name: &str, origin: &str| -> ContainerLike {
+        Spatial2DView::new(name).with_origin(origin).into()
+    };
     let view3d = Spatial3DView::new("vocal tract (cm)").with_origin("/world");
     let area = BarChartView::new("area function (cm² vs cm from glottis)");
     let area: ContainerLike = area.with_origin("/acoustics/area_function").into();
@@ -24,6 +27,12 @@ pub fn layout() -> Blueprint {
         series("formants (Hz)", "/acoustics/formants"),
         series("jaw angle (°)", "/jaw_angle_deg"),
         series("solver", "/solver"),
+        // What `speak` and `reach --formants` add (empty tabs in other recordings).
+        view2d("EPG (62 electrodes, front up)", "/epg"),
+        series("audio (Pa at 1 m)", "/audio"),
+        TextLogView::new("segments").with_origin("/segments").into(),
+        series("formant targets (Hz, %)", "/formants"),
+        view2d("F1 (down) vs F2 (Hz)", "/f1_f2"),
     ];
     let right = Vertical::new([area, acts, dist, Tabs::new(more).into()]);
     let right: ContainerLike = right.with_row_shares([1.0, 1.2, 0.8, 0.8]).into();

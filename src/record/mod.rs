@@ -16,10 +16,9 @@ pub mod blueprint;
 #[cfg(feature = "record")]
 mod columns;
 #[cfg(feature = "record")]
-mod file;
+pub mod file;
 #[cfg(feature = "record")]
 pub mod geometry;
-pub mod replay;
 #[cfg(feature = "record")]
 pub mod state;
 #[cfg(feature = "record")]
@@ -35,6 +34,9 @@ use std::path::PathBuf;
 /// The command line's side of recordings: the flags, where a name goes, what is printed at the
 /// end (commands name them here, beside the recorder they open).
 pub use crate::cli::record_flags::{finish, open, resolve_path, RecordArgs};
+/// Replays of what commands do not keep (a controller's accepted candidates, an utterance's
+/// states), recorded frame by frame: the command line's side too.
+pub use crate::cli::record_replay as replay;
 #[cfg(feature = "record")]
 pub use blueprint::warm_up;
 #[cfg(feature = "record")]

@@ -86,12 +86,8 @@ pub fn surface_colours(scene: &Scene, f: &Frame, field: Field, out: &mut Vec<u32
         }
         Field::Strain => {
             let s = node_strain(scene, &f.x);
-            out.extend(
-                scene
-                    .surface_nodes
-                    .iter()
-                    .map(|&n| colour(s[n] / STRAIN_TOP)),
-            );
+            let nodes = scene.surface_nodes.iter();
+            out.extend(nodes.map(|&n| colour(s[n] / STRAIN_TOP)));
         }
         Field::Activation => {
             let a = |u: &Option<usize>| u.map_or(0.0, |u| f.activations[u]);

@@ -22,8 +22,12 @@ use std::time::{Duration, Instant};
 const NAP_MIN: Duration = Duration::from_millis(1);
 const NAP_MAX: Duration = Duration::from_millis(8);
 
+/// A command's own entities, written on the writer thread ([`Recorder::log`]).
+type Log = Box<dyn FnOnce(&mut Out) -> WriteResult<()> + Send>;
+
 enum Msg {
     Frame(Box<Frame>),
+    Log(Log),
     /// The end: write what is buffered, the last frame's acoustics, the footer.
     Close,
 }
@@ -205,6 +209,12 @@ impl Recorder {
         let _ = self.tx.send(Msg::Frame(Box::new(f)));
     }
 
+    /// Queue `log`, run on the writer thread with the file, after the frames queued before it:
+    /// how a command adds entities of its own (`Out::send_columns`, `Out::log_static`).
+    pub fn log(&mut self, log: impl FnOnce(&mut Out) -> WriteResult<()> + Send + 'static) {
+        let _ = self.tx.send(Msg::Log(Box::new(log)));
+    }
+
     /// Write everything queued, close the file and report it.
     pub fn finish(mut self) -> Result<Summary> {
         self.close()
@@ -308,7 +318,15 @@ fn write_loop(
     let mut nap = NAP_MAX;
     // `auto`'s account: wall time of the extractions so far and of the latest one (s).
     let (mut spent, mut cost) = (0.0, ACOUSTICS_GUESS_S);
-    while let Some(Msg::Frame(f)) = next(rx, &mut nap) {
+    while let Some(m) = next(rx, &mut nap) {
+        let f = match m {
+            Msg::Frame(f) => f,
+            Msg::Log(log) => {
+                log(out)?;
+                continue;
+            }
+            Msg::Close => break,
+        };
         let waiting = queued.fetch_sub(1, Ordering::Relaxed).saturating_sub(1);
         batch.push(out, scene, &f, opts.field)?;
         let due = match opts.acoustics {

@@ -4,5 +4,7 @@
 mod record;
 #[cfg(feature = "record")]
 mod record_cli;
+#[cfg(feature = "record")]
+mod record_speak;
 #[cfg(not(feature = "record"))]
 mod without_feature;

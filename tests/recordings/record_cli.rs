@@ -8,11 +8,11 @@ use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-fn tmp(name: &str) -> PathBuf {
+pub(super) fn tmp(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(name)
 }
 
-fn glossa(args: &[&str]) -> std::process::Output {
+pub(super) fn glossa(args: &[&str]) -> std::process::Output {
     Command::new(env!("CARGO_BIN_EXE_glossa"))
         .args(args)
         .output()
