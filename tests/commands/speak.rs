@@ -105,6 +105,8 @@ fn speak_rejects_bad_input() {
             "bad_score.toml:3",
         ),
         (vec!["speak", "--score", "/nonexistent/s.toml"], "s.toml"),
+        // A recording's name is checked before the utterance is said.
+        (vec!["speak", "a", "--record", "a.json"], ".rrd"),
     ];
     for (args, want) in cases {
         let out = common::glossa(&args);
