@@ -13,9 +13,10 @@ use crate::study::formants::VOWEL_PATTERNS;
 pub const TAU_RISE_S: f64 = 0.015;
 /// Deactivation time constant, s: the fall toward a lower command (Thelen 2003, τ_deact = 50 ms).
 pub const TAU_FALL_S: f64 = 0.050;
-/// Time constant of the lip tube's approach to the next phoneme's, s (the lips are not
-/// modelled; their tube follows the commands as a first-order lag like a muscle's).
-pub const TAU_LIPS_S: f64 = 0.030;
+/// Time constant 1/ω of the lip tube's critically damped approach to the next phoneme's, s
+/// (the lips are not modelled; their tube moves like a task-dynamic gesture, Saltzman &
+/// Munhall 1989: it starts at zero velocity, is half-way after 34 ms and 90 % after 78 ms).
+pub const TAU_LIPS_S: f64 = 0.020;
 /// Share of a syllable's duration a closure's command holds (the rest is the vowel's).
 pub const CLOSURE_SHARE: f64 = 0.35;
 /// Silence (rest commands, no voicing) before the first and after the last phoneme, s.
@@ -193,11 +194,40 @@ pub fn activation_step(a: &mut [f64; N_UNITS], u: &[f64; N_UNITS], dt: f64) {
     }
 }
 
-/// The lip tube moving toward `target` with [`TAU_LIPS_S`] over dt.
-pub fn lips_step(lips: &mut LipTube, target: &LipTube, dt: f64) {
-    let k = (-dt / TAU_LIPS_S).exp();
-    lips.area_cm2 = target.area_cm2 + (lips.area_cm2 - target.area_cm2) * k;
-    lips.length_cm = target.length_cm + (lips.length_cm - target.length_cm) * k;
+/// The lip tube in motion: its area and length and their rates.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LipMotion {
+    pub tube: LipTube,
+    /// d(area)/dt (cm²/s) and d(length)/dt (cm/s).
+    pub rate: [f64; 2],
+}
+
+impl LipMotion {
+    /// At rest with this tube.
+    pub fn at(tube: LipTube) -> LipMotion {
+        LipMotion {
+            tube,
+            rate: [0.0; 2],
+        }
+    }
+
+    /// Move toward `target` over dt as a critically damped second-order system,
+    /// x″ = ω²(g − x) − 2ω x′ with ω = 1/[`TAU_LIPS_S`], integrated exactly with g held: a
+    /// first-order lag would start at its fastest, opening a rounded tube by tens of cm/s in
+    /// the first step and making F2 jump.
+    pub fn step(&mut self, target: &LipTube, dt: f64) {
+        let w = 1.0 / TAU_LIPS_S;
+        let decay = (-w * dt).exp();
+        let move_one = |x: &mut f64, v: &mut f64, goal: f64| {
+            let e0 = *x - goal;
+            let c = *v + w * e0;
+            *x = goal + (e0 + c * dt) * decay;
+            *v = (*v - w * c * dt) * decay;
+        };
+        let [ra, rl] = &mut self.rate;
+        move_one(&mut self.tube.area_cm2, ra, target.area_cm2);
+        move_one(&mut self.tube.length_cm, rl, target.length_cm);
+    }
 }
 
 #[cfg(test)]
@@ -222,6 +252,39 @@ mod tests {
         assert!(plan_utterance(&ps, 0.0, 120.0).is_err());
         assert!(plan_utterance(&ps, f64::NAN, 120.0).is_err());
         assert!(plan_utterance(&ps, 4.0, 10.0).is_err());
+    }
+
+    /// The lip tube starts at zero velocity, reaches the target as the closed form
+    /// 1 − (1 + ωt) e^(−ωt) says whatever the step, and never overshoots.
+    #[test]
+    fn lips_move_as_a_critically_damped_gesture() {
+        let (from, to) = (
+            LipTube {
+                area_cm2: 0.3,
+                length_cm: 2.0,
+            },
+            LipTube {
+                area_cm2: 3.0,
+                length_cm: 1.0,
+            },
+        );
+        let w = 1.0 / TAU_LIPS_S;
+        for dt in [0.001, 0.005] {
+            let mut m = LipMotion::at(from);
+            let mut prev = from.area_cm2;
+            for k in 1..=40 {
+                m.step(&to, dt);
+                let t = k as f64 * dt;
+                let share = 1.0 - (1.0 + w * t) * (-w * t).exp();
+                let want = from.area_cm2 + share * (to.area_cm2 - from.area_cm2);
+                assert!((m.tube.area_cm2 - want).abs() < 1e-12, "dt {dt} t {t}");
+                assert!(m.tube.area_cm2 >= prev && m.tube.area_cm2 <= to.area_cm2);
+                prev = m.tube.area_cm2;
+            }
+        }
+        let mut m = LipMotion::at(from);
+        m.step(&to, 0.005);
+        assert!(m.tube.area_cm2 - from.area_cm2 < 0.03 * (to.area_cm2 - from.area_cm2));
     }
 
     #[test]

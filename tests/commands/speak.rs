@@ -158,3 +158,50 @@ fn speak_a_score_writes_json_wav_and_epg() {
     );
     assert_eq!(lines.len(), 2 + (dur / 0.005).round() as usize);
 }
+
+/// "a i u e o" at 4 syllables/s: the tract's F1 and F2 move continuously — no 5 ms step changes
+/// either by more than 200 Hz (40 Hz/ms) — and F2 passes between the vowels' values: it rises
+/// from /a/ to /i/, falls from /i/ to /u/, rises to /e/ and falls to /o/. (A first-order lip
+/// tube, fastest at its start, made F2 jump 236 Hz in the first step of /u/ → /e/.)
+#[test]
+fn formants_move_continuously_between_vowels() {
+    use glossa::acoustics::{formants, TractOptions};
+    use glossa::speech::execute::execute;
+    let plan = plan_utterance(&parse_utterance("a i u e o").unwrap(), 4.0, 120.0).unwrap();
+    let mut sim = speaking_simulator().unwrap();
+    let trace = execute(&mut sim, &plan, 0.005).unwrap();
+    let track: Vec<(f64, [f64; 2])> = trace
+        .states
+        .iter()
+        .map(|s| {
+            let f = formants(&s.area, &TractOptions::default());
+            (s.t_s, [f[0].freq_hz, f[1].freq_hz])
+        })
+        .collect();
+    let worst = track
+        .windows(2)
+        .map(|w| {
+            (w[1].1[0] - w[0].1[0])
+                .abs()
+                .max((w[1].1[1] - w[0].1[1]).abs())
+        })
+        .fold(0.0, f64::max);
+    let f2_at = |t: f64| {
+        track
+            .iter()
+            .min_by(|a, b| (a.0 - t).abs().total_cmp(&(b.0 - t).abs()))
+            .unwrap()
+            .1[1]
+    };
+    let mids: Vec<f64> = plan
+        .commands
+        .iter()
+        .map(|c| f2_at(0.5 * (c.onset_s + c.offset_s) + 0.05))
+        .collect();
+    eprintln!("largest 5 ms change of F1 or F2: {worst:.0} Hz; F2 at the vowels {mids:.0?} Hz");
+    assert!(worst < 200.0, "a formant jumped {worst:.0} Hz in one step");
+    let rises = [true, false, true, false];
+    for (k, up) in rises.iter().enumerate() {
+        assert_eq!(mids[k + 1] > mids[k], *up, "F2 {mids:?}");
+    }
+}
