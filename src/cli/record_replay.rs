@@ -64,28 +64,23 @@ pub fn replay_reach(
 /// columns that `reach --formants` adds to its recording. Both write their own entities with
 /// [`Recorder::log`], on the recorder's writer thread.
 ///
-/// The engine's trace keeps the tract's pictures but not the 3D state, so the recording replays
-/// the dynamics on a second simulator beside the utterance, on a thread of its own: the same
-/// start, plan, steps and lip tube as `speech::execute::execute`, a deterministic computation,
-/// so its states are the utterance's. Each step gives the recorder's frame (tongue, jaw,
-/// fibres, activations) and, on the acoustics' cadence, the area function with the step's lip
-/// tube and the tract's F1–F4. The utterance itself gives the EPG, the segments, the formants
-/// measured per vowel and the sound.
+/// The engine shows every step of the utterance's dynamics to an observer
+/// (`speech::speak_observed`), so the recording reads the run itself and simulates nothing:
+/// each step gives the recorder's frame (tongue, jaw, fibres, activations) and, on the
+/// acoustics' cadence, the step's area function (with its moving lip tube) and the tract's
+/// F1–F4. The utterance itself gives the EPG, the segments, the formants measured per vowel and
+/// the sound.
 #[cfg(feature = "record")]
 pub mod speech {
     use crate::acoustics::area3d::epg::Frame as EpgFrame;
-    use crate::acoustics::area3d::Extractor;
-    use crate::acoustics::LIP_SECTION_CM;
-    use crate::error::{GlossaError, Result};
-    use crate::muscle::units::N_UNITS;
+    use crate::error::Result;
     use crate::record::file::{Out, WriteResult};
     use crate::record::state::tract_formants;
     use crate::record::{Acoustics, Frame, RecordArgs, Recorder, SolverStats, TIME_TIMELINE};
     use crate::sim::Simulator;
-    use crate::solve::dynamic::StepOptions;
-    use crate::speech::execute::speaking_simulator;
-    use crate::speech::plan::{activation_step, lips_step, Plan};
-    use crate::speech::{speak, SpeakOptions, Utterance};
+    use crate::speech::execute::StepView;
+    use crate::speech::plan::Plan;
+    use crate::speech::{speak_observed, SpeakOptions, Utterance};
     use rerun::components::TensorData;
     use rerun::TimeColumn;
 
@@ -115,8 +110,10 @@ pub mod speech {
         TimeColumn::new_duration_secs(TIME_TIMELINE, t)
     }
 
-    /// Say `plan` on `sim` while a second simulator replays it into `rec`; then the utterance's own
-    /// entities, and the file finished. Returns the utterance as [`speak`] does.
+    /// Say `plan` on `sim`, every step of its dynamics to `rec` on `sim_time` as it is made
+    /// (with `--record-acoustics-every n` the area function and F1–F4 of the first, each n-th and
+    /// the last frame); then the utterance's own entities, and the file finished. Returns the
+    /// utterance as [`speak`] does.
     pub fn speak_recorded(
         mut rec: Recorder,
         sim: &mut Simulator,
@@ -125,25 +122,52 @@ pub mod speech {
         o: &SpeakOptions,
         flags: &RecordArgs,
     ) -> Result<Utterance> {
-        // The recorder's own acoustics use a vowel's fixed lip tube; the replay has the moving one.
+        // The recorder's own acoustics use a vowel's fixed lip tube; the steps carry the moving one.
         let every = match flags.options().acoustics {
             Acoustics::Off => None,
             Acoustics::Auto => Some(1),
             Acoustics::Every(n) => Some(n.max(1)),
         };
-        let u = std::thread::scope(|s| {
-            let replay = s.spawn(|| replay(&mut rec, plan, o.dt_s, every));
-            let u = speak(sim, plan, label, o);
-            let r = replay.join().unwrap_or_else(|_| {
-                Err(GlossaError::Solver(
-                    "the recording's replay panicked".into(),
-                ))
+        if every.is_some() {
+            log_area_styles(&mut rec);
+        }
+        let steps = (plan.duration_s / o.dt_s).round() as usize;
+        let mut areas = Areas::default();
+        let mut k = 0;
+        let u = speak_observed(sim, plan, label, o, &mut |v: StepView| {
+            let mut f = Frame::from_sim(v.sim, v.activations).at_time(v.state.t_s);
+            f.solver = v.step.map(|s| SolverStats {
+                newton_iterations: s.newton_iterations,
+                residual: None,
+                wall_ms: v.wall_ms,
             });
-            u.and_then(|u| r.map(|_| u))
+            rec.record(f);
+            if every.is_some_and(|n| k % n == 0 || k == steps) {
+                let af = &v.state.area;
+                areas.push(v.state.t_s, &af.profile_cm(), &tract_formants(af));
+                if areas.t.len() >= AREA_ROWS {
+                    areas.send(&mut rec);
+                }
+            }
+            k += 1;
         })?;
+        areas.send(&mut rec);
         log_utterance(&mut rec, &u, o.sample_rate);
         crate::record::finish(Some(rec))?;
         Ok(u)
+    }
+
+    /// The area-function bars' colour and the formant series' names, once.
+    fn log_area_styles(rec: &mut Recorder) {
+        rec.log(|out| {
+            let blue = rerun::Color::from_rgb(90, 160, 255);
+            out.log_static(
+                "acoustics/area_function",
+                &rerun::BarChart::update_fields().with_color(blue),
+            )?;
+            let names = rerun::SeriesLines::new().with_names(["F1", "F2", "F3", "F4"]);
+            out.log_static("acoustics/formants", &names)
+        });
     }
 
     /// Area functions (cm² per section, section centres and lengths in cm) and F1–F4 (Hz) of some
@@ -200,73 +224,6 @@ pub mod speech {
                 scalars(out, "acoustics/formants", times(a.t), a.formants, 4)
             });
         }
-    }
-
-    /// The utterance's dynamics again on a simulator of its own, as `speech::execute::execute` runs
-    /// them, every step's state to `rec` on `sim_time`; with `every` = n the area function and
-    /// F1–F4 of the first, each n-th and the last frame.
-    fn replay(rec: &mut Recorder, plan: &Plan, dt: f64, every: Option<usize>) -> Result<()> {
-        let mut sim = speaking_simulator()?;
-        let zero = [0.0; N_UNITS];
-        sim.q = sim.rest_q();
-        sim.equilibrate(&zero, 0.0)?;
-        sim.stepping = StepOptions::default();
-        let ext = Extractor::new(&sim.model);
-        let first = plan.commands.first().map(|c| c.lips);
-        let mut lips = first.ok_or_else(|| GlossaError::Invalid("empty plan".into()))?;
-        if every.is_some() {
-            rec.log(|out| {
-                let blue = rerun::Color::from_rgb(90, 160, 255);
-                out.log_static(
-                    "acoustics/area_function",
-                    &rerun::BarChart::update_fields().with_color(blue),
-                )?;
-                let names = rerun::SeriesLines::new().with_names(["F1", "F2", "F3", "F4"]);
-                out.log_static("acoustics/formants", &names)
-            });
-        }
-        let mut areas = Areas::default();
-        let steps = (plan.duration_s / dt).round() as usize;
-        let mut st = sim.start_dynamic(&zero, 0.0)?;
-        let mut a = zero;
-        for k in 0..=steps {
-            let mut solver = None;
-            if k > 0 {
-                let t0 = (k - 1) as f64 * dt;
-                activation_step(&mut a, &plan.excitation(t0), dt);
-                if let Some(c) = plan.command_at(t0) {
-                    lips_step(&mut lips, &c.lips, dt);
-                }
-                let clock = std::time::Instant::now();
-                let s = sim
-                    .step(&mut st, &a, dt)
-                    .map_err(|e| GlossaError::Solver(format!("replay at t = {t0:.3} s: {e}")))?;
-                solver = Some(SolverStats {
-                    newton_iterations: s.newton_iterations,
-                    residual: None,
-                    wall_ms: clock.elapsed().as_secs_f64() * 1e3,
-                });
-            }
-            let t = k as f64 * dt;
-            let mut f = Frame::from_sim(&sim, &a).at_time(t);
-            f.solver = solver;
-            rec.record(f);
-            if every.is_some_and(|n| k % n == 0 || k == steps) {
-                let af = ext
-                    .extract_sim(&sim)
-                    .and_then(|tr| tr.area_function())
-                    .and_then(|af| af.with_lips(&lips, LIP_SECTION_CM));
-                // A tract that cannot be extracted leaves that frame without an area function.
-                if let Ok(af) = af {
-                    areas.push(t, &af.profile_cm(), &tract_formants(&af));
-                }
-                if areas.t.len() >= AREA_ROWS {
-                    areas.send(rec);
-                }
-            }
-        }
-        areas.send(rec);
-        Ok(())
     }
 
     /// Electrode positions of the EPG view: x the column (1–8), y the row (1 front, at the top).

@@ -1,7 +1,7 @@
 //! Executing a motor plan: activation dynamics → dynamics with contact (trapezoidal, exact
 //! Newton per step) → at every step the 3D area function with the lip tube, the constrictions
 //! per place and the EPG frame.
-use super::plan::{activation_step, lips_step, Plan};
+use super::plan::{activation_step, LipMotion, Plan};
 use crate::acoustics::area3d::epg::{Frame as EpgFrame, Palate};
 use crate::acoustics::area3d::places::{constrictions, Constriction, Landmarks};
 use crate::acoustics::area3d::Extractor;
@@ -71,9 +71,32 @@ pub fn check_dt(dt: f64) -> Result<()> {
     Ok(())
 }
 
+/// What an observer of [`execute_observed`] sees after each step (and once at the start): the
+/// simulator, the activations in force, the tract and the step's solver statistics.
+pub struct StepView<'a> {
+    pub sim: &'a Simulator,
+    pub activations: &'a [f64; N_UNITS],
+    pub state: &'a TractState,
+    /// None for the start state.
+    pub step: Option<&'a crate::solve::dynamic::StepStats>,
+    /// Wall time of the step's dynamics (ms).
+    pub wall_ms: f64,
+}
+
 /// Runs `plan` on `sim` from its rest equilibrium at step `dt`: the commands filtered by the
 /// activation dynamics, one trapezoidal step (exact Newton) per dt, the tract after each.
 pub fn execute(sim: &mut Simulator, plan: &Plan, dt: f64) -> Result<Trace> {
+    execute_observed(sim, plan, dt, &mut |_| {})
+}
+
+/// [`execute`], showing every step to `observe` (a recorder, a view) as it is made: the
+/// observer reads the run and never re-simulates it.
+pub fn execute_observed(
+    sim: &mut Simulator,
+    plan: &Plan,
+    dt: f64,
+    observe: &mut dyn FnMut(StepView),
+) -> Result<Trace> {
     check_dt(dt)?;
     let zero = [0.0; N_UNITS];
     sim.q = sim.rest_q();
@@ -83,7 +106,7 @@ pub fn execute(sim: &mut Simulator, plan: &Plan, dt: f64) -> Result<Trace> {
     let lm = Landmarks::new(&sim.model.speaker);
     let palate = Palate::new(&sim.model.speaker);
     let first = plan.commands.first().map(|c| c.lips);
-    let mut lips = first.ok_or_else(|| GlossaError::Invalid("empty plan".into()))?;
+    let mut lips = LipMotion::at(first.ok_or_else(|| GlossaError::Invalid("empty plan".into()))?);
     let picture = |sim: &Simulator, t: f64, lips| -> Result<TractState> {
         let tract = ext.extract_sim(sim)?;
         Ok(TractState {
@@ -93,7 +116,14 @@ pub fn execute(sim: &mut Simulator, plan: &Plan, dt: f64) -> Result<Trace> {
             epg: palate.frame(&ext.surface, &sim.positions()),
         })
     };
-    let mut states = vec![picture(sim, 0.0, lips)?];
+    let mut states = vec![picture(sim, 0.0, lips.tube)?];
+    observe(StepView {
+        sim,
+        activations: &zero,
+        state: &states[0],
+        step: None,
+        wall_ms: 0.0,
+    });
     let mut st = sim.start_dynamic(&zero, 0.0)?;
     let mut a = zero;
     let mut stats = SolverStats::default();
@@ -102,7 +132,7 @@ pub fn execute(sim: &mut Simulator, plan: &Plan, dt: f64) -> Result<Trace> {
         let t0 = k as f64 * dt;
         activation_step(&mut a, &plan.excitation(t0), dt);
         if let Some(c) = plan.command_at(t0) {
-            lips_step(&mut lips, &c.lips, dt);
+            lips.step(&c.lips, dt);
         }
         let clock = std::time::Instant::now();
         let s = sim
@@ -113,15 +143,23 @@ pub fn execute(sim: &mut Simulator, plan: &Plan, dt: f64) -> Result<Trace> {
                 "non-finite state at t = {t0:.3} s"
             )));
         }
-        stats.dynamics_s += clock.elapsed().as_secs_f64();
+        let step_s = clock.elapsed().as_secs_f64();
+        stats.dynamics_s += step_s;
         stats.steps += 1;
         stats.newton_iterations += s.newton_iterations;
         stats.max_newton_per_step = stats.max_newton_per_step.max(s.newton_iterations);
         stats.factorizations += s.factorizations;
         stats.halvings += s.halvings;
         let clock = std::time::Instant::now();
-        states.push(picture(sim, t0 + dt, lips)?);
+        states.push(picture(sim, t0 + dt, lips.tube)?);
         stats.extraction_s += clock.elapsed().as_secs_f64();
+        observe(StepView {
+            sim,
+            activations: &a,
+            state: states.last().expect("a state per step"),
+            step: Some(&s),
+            wall_ms: step_s * 1e3,
+        });
     }
     Ok(Trace {
         states,

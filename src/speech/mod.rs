@@ -11,7 +11,7 @@ use crate::acoustics::area3d::epg::Frame as EpgFrame;
 use crate::acoustics::synth_td::{synthesize_td, TdOptions};
 use crate::error::Result;
 use crate::sim::Simulator;
-use execute::{execute, SolverStats};
+use execute::SolverStats;
 use plan::Plan;
 use report::SegmentReport;
 use std::time::Instant;
@@ -79,8 +79,19 @@ pub fn speak(
     utterance: &str,
     o: &SpeakOptions,
 ) -> Result<Utterance> {
+    speak_observed(sim, plan, utterance, o, &mut |_| {})
+}
+
+/// [`speak`], showing every step of the dynamics to `observe` ([`execute::execute_observed`]).
+pub fn speak_observed(
+    sim: &mut Simulator,
+    plan: &Plan,
+    utterance: &str,
+    o: &SpeakOptions,
+    observe: &mut dyn FnMut(execute::StepView),
+) -> Result<Utterance> {
     let clock = Instant::now();
-    let trace = execute(sim, plan, o.dt_s)?;
+    let trace = execute::execute_observed(sim, plan, o.dt_s, observe)?;
     let segs = segments::segments(plan, &trace);
     let (frames, bursts) = segments::source_frames(plan, &trace, &segs);
     let synth_clock = Instant::now();
