@@ -31,8 +31,33 @@ fn vowel(s: &SegmentReport) -> &glossa::speech::report::VowelReport {
     s.vowel.as_ref().expect("a vowel segment")
 }
 
+/// F1, F2 of a WAV at the times `at` by Praat's Burg analysis (maximum formant 5000 Hz) through
+/// parselmouth; None (and a notice) when python3 with parselmouth is not installed.
+fn praat_f1_f2(wav: &std::path::Path, at: &[f64]) -> Option<Vec<[f64; 2]>> {
+    let script = "import sys, parselmouth\n\
+        f = parselmouth.Sound(sys.argv[1]).to_formant_burg(maximum_formant=5000)\n\
+        for t in sys.argv[2:]: print(f.get_value_at_time(1, float(t)), f.get_value_at_time(2, float(t)))";
+    let mut cmd = std::process::Command::new("python3");
+    cmd.args(["-c", script]).arg(wav);
+    cmd.args(at.iter().map(|t| t.to_string()));
+    let Some(out) = cmd.output().ok().filter(|o| o.status.success()) else {
+        eprintln!("skipped the Praat cross-check: python3 with parselmouth is not installed");
+        return None;
+    };
+    let text = String::from_utf8_lossy(&out.stdout).to_string();
+    let rows = text.lines().map(|l| {
+        let v: Vec<f64> = l
+            .split_whitespace()
+            .filter_map(|x| x.parse().ok())
+            .collect();
+        [v[0], v[1]]
+    });
+    Some(rows.collect())
+}
+
 /// "a i u e o" at 4 syllables/s: at each vowel's middle, the LPC formants of the sound are
-/// nearest the intended Japanese mean (thesis Table 5.3).
+/// nearest the intended Japanese mean (thesis Table 5.3), and within 5 % of Praat's (F1, F2 of
+/// the same WAV, when parselmouth is installed).
 #[test]
 fn five_vowels_are_heard_as_themselves() {
     let u = say("a i u e o", 4.0, 0.005);
@@ -45,16 +70,67 @@ fn five_vowels_are_heard_as_themselves() {
     eprintln!("heard: {heard:?}");
     let hits = heard.iter().filter(|(p, h)| p == h).count();
     assert_eq!(hits, 5, "{heard:?}");
+    let wav = common::tmp("aiueo.wav");
+    let rate = u.report.synthesis.sample_rate;
+    let peak = u.samples.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let scaled: Vec<f64> = u.samples.iter().map(|v| 0.9 * v / peak).collect();
+    glossa::acoustics::wav::write_wav(&wav, &scaled, rate).unwrap();
+    let mids: Vec<f64> = u
+        .report
+        .segments
+        .iter()
+        .map(|s| 0.5 * (s.start_s + s.end_s))
+        .collect();
+    if let Some(praat) = praat_f1_f2(&wav, &mids) {
+        for (s, p) in u.report.segments.iter().zip(&praat) {
+            let f = &vowel(s).formants_hz;
+            let d = [100.0 * (f[0] / p[0] - 1.0), 100.0 * (f[1] / p[1] - 1.0)];
+            eprintln!(
+                "/{}/: LPC {:.0?} Hz, Praat {p:.0?} Hz ({d:+.1?} %)",
+                s.phoneme,
+                &f[..2]
+            );
+            assert!(d.iter().all(|e| e.abs() < 5.0), "/{}/: {d:?}", s.phoneme);
+        }
+    }
+}
+
+/// The sound's RMS over [t0, t1] s and its share of first-difference energy Σ(Δx)² / Σx² — small
+/// for a vowel (low-frequency energy), about 2 for white noise.
+fn level_and_tilt(u: &Utterance, t0: f64, t1: f64) -> (f64, f64) {
+    let fs = f64::from(u.report.synthesis.sample_rate);
+    let x = &u.samples[(t0 * fs) as usize..(t1 * fs) as usize];
+    let e: f64 = x.iter().map(|v| v * v).sum();
+    let d: f64 = x.windows(2).map(|w| (w[1] - w[0]).powi(2)).sum();
+    ((e / x.len() as f64).sqrt(), d / e.max(1e-300))
 }
 
 /// Checks of one stop: sealed at its place during the segment, the closure's middle ≥ 20 dB
-/// below the vowels' middles, one release burst; returns the EPG contacts per zone.
+/// below the vowels' middles, one release burst that is audible — the 10 ms after the release
+/// ≥ 20 dB above the closure's middle and noise-like (its first-difference share more than
+/// twice the next vowel's middle); returns the EPG contacts per zone.
 fn stop_checks(text: &str) -> [usize; 3] {
     let u = say(text, 3.0, 0.005);
-    let c = u.report.segments[1].closure.as_ref().expect("a closure");
+    let seg = &u.report.segments;
+    let c = seg[1].closure.as_ref().expect("a closure");
     assert!(c.sealed && c.closed_cm > 0.0, "{text}: {c:?}");
     assert!(c.level_db <= -20.0, "{text}: {}", c.level_db);
     assert_eq!(u.report.synthesis.bursts, 1);
+    let (release, mid) = (seg[1].end_s, 0.5 * (seg[1].start_s + seg[1].end_s));
+    let (closure, _) = level_and_tilt(&u, mid - 0.01, mid + 0.01);
+    let (burst, burst_tilt) = level_and_tilt(&u, release, release + 0.01);
+    let v = 0.5 * (seg[2].start_s + seg[2].end_s);
+    let (_, vowel_tilt) = level_and_tilt(&u, v - 0.02, v + 0.02);
+    let above_db = 20.0 * (burst / closure.max(1e-300)).log10();
+    eprintln!(
+        "{text}: burst {above_db:.1} dB above the closure, first-difference share {burst_tilt:.3} \
+         (vowel {vowel_tilt:.3})"
+    );
+    assert!(above_db >= 20.0, "{text}: burst {above_db:.1} dB");
+    assert!(
+        burst_tilt > 2.0 * vowel_tilt,
+        "{text}: {burst_tilt} vs {vowel_tilt}"
+    );
     c.epg_contacts
 }
 
