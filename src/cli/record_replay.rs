@@ -184,15 +184,8 @@ pub mod speech {
 
     impl Areas {
         fn push(&mut self, t: f64, profile: &[[f64; 2]], hz: &[f64]) {
-            let x: Vec<f64> = profile.iter().map(|p| p[0]).collect();
-            let y: Vec<f64> = profile.iter().map(|p| p[1]).collect();
-            // Section lengths from the centres, the first section starting at the glottis.
-            let mut start = 0.0;
-            for c in &x {
-                let len = 2.0 * (c - start);
-                self.widths.push(len as f32);
-                start += len;
-            }
+            let (x, y, widths) = crate::record::area_bars(profile);
+            self.widths.extend(widths);
             self.lens.push(x.len());
             self.values.push(y.as_slice().into());
             self.centres.push(x.as_slice().into());

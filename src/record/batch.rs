@@ -150,6 +150,23 @@ pub struct Batch {
 
 /// The buffer's contents, leaving an empty one of the same capacity (the arrays take the
 /// buffers without copying; the next batch then grows no vectors).
+/// An area function profile (section centre cm, area cm²) as bar-chart columns: the centres,
+/// the areas and each section's length (from the centres, the first starting at the glottis).
+pub fn area_bars(profile: &[[f64; 2]]) -> (Vec<f64>, Vec<f64>, Vec<f32>) {
+    let x: Vec<f64> = profile.iter().map(|p| p[0]).collect();
+    let y: Vec<f64> = profile.iter().map(|p| p[1]).collect();
+    let mut start = 0.0;
+    let widths = x
+        .iter()
+        .map(|c| {
+            let len = 2.0 * (c - start);
+            start += len;
+            len as f32
+        })
+        .collect();
+    (x, y, widths)
+}
+
 fn renew<T>(v: &mut Vec<T>) -> Vec<T> {
     std::mem::replace(v, Vec::with_capacity(v.capacity()))
 }
@@ -293,15 +310,8 @@ impl Batch {
                 return out.send_columns("acoustics/error", at.indexes(), cols);
             }
         };
-        let x: Vec<f64> = profile.iter().map(|p| p[0]).collect();
-        let y: Vec<f64> = profile.iter().map(|p| p[1]).collect();
-        // Section lengths from the centres, the first section starting at the glottis.
-        let mut start = 0.0;
-        for c in &x {
-            let len = 2.0 * (c - start);
-            self.widths.push(len as f32);
-            start += len;
-        }
+        let (x, y, widths) = area_bars(profile);
+        self.widths.extend(widths);
         self.width_lens.push(x.len());
         self.area_values.push(y.as_slice().into());
         self.area_centres.push(x.as_slice().into());

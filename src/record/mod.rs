@@ -12,6 +12,8 @@
 #[cfg(feature = "record")]
 mod batch;
 #[cfg(feature = "record")]
+pub use batch::area_bars;
+#[cfg(feature = "record")]
 pub mod blueprint;
 #[cfg(feature = "record")]
 mod columns;
