@@ -12,6 +12,30 @@ pub(super) fn tmp(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(name)
 }
 
+/// Runs glossa with `args`, waits for its recording `rrd` to appear (the recorder and its signal
+/// handler come up together), lets it record for `after_ms`, then sends SIGINT; polling keeps
+/// this right on a loaded machine. Returns the finished process's output.
+#[cfg(unix)]
+pub(super) fn interrupted(args: &[&str], rrd: &Path, after_ms: u64) -> std::process::Output {
+    let child = Command::new(env!("CARGO_BIN_EXE_glossa"))
+        .args(args)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let t0 = std::time::Instant::now();
+    while std::fs::metadata(rrd).map(|m| m.len()).unwrap_or(0) == 0 && t0.elapsed().as_secs() < 60 {
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(after_ms));
+    let ok = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(ok.success());
+    child.wait_with_output().unwrap()
+}
+
 pub(super) fn glossa(args: &[&str]) -> std::process::Output {
     Command::new(env!("CARGO_BIN_EXE_glossa"))
         .args(args)
@@ -118,8 +142,8 @@ fn a_bad_record_name_is_one_line_and_exit_2() {
 fn ctrl_c_leaves_a_complete_recording() {
     let p = tmp("interrupted.rrd");
     let _ = std::fs::remove_file(&p);
-    let child = Command::new(env!("CARGO_BIN_EXE_glossa"))
-        .args([
+    let out = interrupted(
+        &[
             "simulate",
             "--mode",
             "dynamic",
@@ -127,24 +151,10 @@ fn ctrl_c_leaves_a_complete_recording() {
             "5",
             "--record",
             p.to_str().unwrap(),
-        ])
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
-    // Wait for the file (the recorder and its signal handler come up together), let it record
-    // a few frames, then interrupt; polling keeps this right on a loaded machine.
-    let t0 = std::time::Instant::now();
-    while std::fs::metadata(&p).map(|m| m.len()).unwrap_or(0) == 0 && t0.elapsed().as_secs() < 60 {
-        std::thread::sleep(std::time::Duration::from_millis(20));
-    }
-    std::thread::sleep(std::time::Duration::from_millis(700));
-    let ok = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(ok.success());
-    let out = child.wait_with_output().unwrap();
+        ],
+        &p,
+        700,
+    );
     assert_eq!(
         out.status.code(),
         Some(130),

@@ -1,7 +1,7 @@
 //! `--record` on `speak` and `reach --formants`: the utterance's entities on `sim_time` (one
 //! frame per step, the EPG with the velar closure, the area function, the activations, the
 //! segments and the waveform; the EPG as the CSV has it), and the formant series of a formant reach on `iteration`.
-use super::record_cli::{glossa, tmp};
+use super::record_cli::{glossa, interrupted, tmp};
 use rerun::external::re_log_encoding::rrd::DecoderApp;
 use rerun::external::re_log_types::LogMsg;
 use rerun::log::Chunk;
@@ -260,30 +260,17 @@ fn reach_formants_records_targets_errors_and_the_f1_f2_path() {
     assert!(its.is_subset(&tongue), "{its:?} {tongue:?}");
 }
 
-/// A Ctrl-C while the utterance is said (the replay beside it) still leaves a complete file.
+/// A Ctrl-C while the utterance is said still leaves a complete file.
 #[cfg(unix)]
 #[test]
 fn ctrl_c_during_speak_leaves_a_complete_recording() {
     let p = tmp("speak_interrupted.rrd");
     let _ = std::fs::remove_file(&p);
-    let child = std::process::Command::new(env!("CARGO_BIN_EXE_glossa"))
-        .args(["speak", "a i u e o", "--record", p.to_str().unwrap()])
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
-    // Wait for the file, let a few steps be recorded, then interrupt.
-    let t0 = std::time::Instant::now();
-    while std::fs::metadata(&p).map(|m| m.len()).unwrap_or(0) == 0 && t0.elapsed().as_secs() < 60 {
-        std::thread::sleep(std::time::Duration::from_millis(20));
-    }
-    std::thread::sleep(std::time::Duration::from_millis(1500));
-    let kill = std::process::Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(kill.success());
-    let out = child.wait_with_output().unwrap();
+    let out = interrupted(
+        &["speak", "a i u e o", "--record", p.to_str().unwrap()],
+        &p,
+        1500,
+    );
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(130), "{err}");
     // Every message decodes; the frames before the interrupt are in it, not the whole utterance.
