@@ -107,6 +107,7 @@ pub fn bench_level(speaker: &Speaker, level: u32) -> Result<LevelBench> {
         elements: n_el,
         dofs: sim.system.n_dofs(),
         static_equilibrium_ms: Stats::of(warm.ms),
+        static_equilibrium_fastest_ms: Stats::of(warm.fastest_ms),
         newton_iterations: Stats::of(warm.iterations),
         static_factorizations_per_solve: warm.factorizations,
         static_rest_cache: "the first solve from rest caches the factorised rest tangent (zero activation); the others start from it",
@@ -121,6 +122,7 @@ pub fn bench_level(speaker: &Speaker, level: u32) -> Result<LevelBench> {
         realtime_factor_dt5ms: fast.as_ref().map(|t| t.realtime),
         realtime_factor_dt5ms_steady: fast.as_ref().map(|t| t.realtime_steady),
         realtime_factor_dt5ms_runs: fast.as_ref().map(DynTiming::runs),
+        realtime_factor_dt5ms_fastest_steps: fast.as_ref().map(|t| t.realtime_fastest_steps),
         dynamic_end_to_static_cm: fast.as_ref().map(|t| t.end_cm),
         dynamic_start_cache: "runs from the rest state reuse its factorised passive step matrix (cached per start state, time and dt); `dynamic_cold` is a fresh simulator's first run, which factors it",
         dynamic_cold: dyn_cold.as_ref().map(DynTiming::cold),
@@ -135,10 +137,17 @@ const SEMI_IMPLICIT: &str = "semi-implicit (trapezoidal, 1 Newton iteration, reu
 
 /// Static solves of the bench patterns from rest: wall times, iterations, mean factorisations.
 struct StaticTiming {
+    /// The first pass's wall time per pattern (ms).
     ms: Vec<f64>,
+    /// Each pattern's fastest of [`STATIC_PASSES`] solves (ms).
+    fastest_ms: Vec<f64>,
     iterations: Vec<f64>,
     factorizations: f64,
 }
+
+/// Passes over the static patterns. Every pass does the same work (the solves are
+/// deterministic), so a pattern's fastest time is its cost without the scheduler's interruptions.
+const STATIC_PASSES: usize = 5;
 
 fn time_statics(
     sim: &mut Simulator,
@@ -147,16 +156,23 @@ fn time_statics(
 ) -> Result<StaticTiming> {
     let mut t = StaticTiming {
         ms: Vec::new(),
+        fastest_ms: vec![f64::INFINITY; pats.len()],
         iterations: Vec::new(),
         factorizations: 0.0,
     };
-    for a in pats {
-        sim.q = rest.to_vec();
-        let t0 = Instant::now();
-        let st = sim.equilibrate(a, 0.0)?;
-        t.ms.push(t0.elapsed().as_secs_f64() * 1e3);
-        t.iterations.push(st.iterations as f64);
-        t.factorizations += st.factorizations as f64 / pats.len() as f64;
+    for pass in 0..STATIC_PASSES {
+        for (i, a) in pats.iter().enumerate() {
+            sim.q = rest.to_vec();
+            let t0 = Instant::now();
+            let st = sim.equilibrate(a, 0.0)?;
+            let ms = t0.elapsed().as_secs_f64() * 1e3;
+            t.fastest_ms[i] = t.fastest_ms[i].min(ms);
+            if pass == 0 {
+                t.ms.push(ms);
+                t.iterations.push(st.iterations as f64);
+                t.factorizations += st.factorizations as f64 / pats.len() as f64;
+            }
+        }
     }
     Ok(t)
 }
@@ -192,6 +208,8 @@ struct DynTiming {
     runs: usize,
     realtime_min: f64,
     realtime_max: f64,
+    /// Real-time factor from each step's fastest time over the runs.
+    realtime_fastest_steps: f64,
 }
 
 impl DynTiming {
@@ -242,7 +260,9 @@ impl DynTiming {
 
 /// 40 steps of 5 ms from the rest equilibrium under `a`, `runs` times (all from the same rest
 /// state): the run with the median real-time factor, with the range over all of them (a single
-/// short run is at the mercy of the scheduler; the median of several is not).
+/// short run is at the mercy of the scheduler; the median of several less so), and the factor
+/// from each step's fastest time over the runs (every run does the same work, so that is its
+/// cost without the scheduler's interruptions).
 fn time_dynamics(
     sim: &mut Simulator,
     rest: &[f64],
@@ -252,7 +272,7 @@ fn time_dynamics(
     runs: usize,
 ) -> Result<DynTiming> {
     let saved = sim.stepping;
-    let mut one = || -> Result<DynTiming> {
+    let mut one = || -> Result<(DynTiming, Vec<f64>)> {
         sim.q = rest.to_vec();
         sim.equilibrate(&[0.0; N_UNITS], 0.0)?;
         sim.stepping = opts;
@@ -265,10 +285,11 @@ fn time_dynamics(
         }
         let total: f64 = steps.iter().sum();
         let first = steps[0];
-        steps.sort_by(f64::total_cmp);
-        Ok(DynTiming {
-            median: steps[steps.len() / 2],
-            max: steps[steps.len() - 1],
+        let mut sorted = steps.clone();
+        sorted.sort_by(f64::total_cmp);
+        let timing = DynTiming {
+            median: sorted[sorted.len() / 2],
+            max: sorted[sorted.len() - 1],
             first,
             realtime: 200.0 / total,
             realtime_steady: 195.0 / (total - first),
@@ -277,17 +298,23 @@ fn time_dynamics(
             runs: 1,
             realtime_min: 200.0 / total,
             realtime_max: 200.0 / total,
-        })
+            realtime_fastest_steps: 200.0 / total,
+        };
+        Ok((timing, steps))
     };
     let all = (0..runs.max(1)).map(|_| one()).collect::<Result<Vec<_>>>();
     sim.stepping = saved;
-    let mut all = all?;
+    let (mut all, steps): (Vec<DynTiming>, Vec<Vec<f64>>) = all?.into_iter().unzip();
+    let fastest_total: f64 = (0..steps[0].len())
+        .map(|k| steps.iter().map(|s| s[k]).fold(f64::INFINITY, f64::min))
+        .sum();
     all.sort_by(|x, y| x.realtime.total_cmp(&y.realtime));
     let (lo, hi) = (all[0].realtime, all[all.len() - 1].realtime);
     let mut mid = all.swap_remove(all.len() / 2);
     mid.runs = all.len() + 1;
     mid.realtime_min = lo;
     mid.realtime_max = hi;
+    mid.realtime_fastest_steps = 200.0 / fastest_total;
     Ok(mid)
 }
 
@@ -443,6 +470,7 @@ pub fn artisynth_bench(dir: &std::path::Path) -> Result<ArtisynthBench> {
             .map(|&u| crate::muscle::units::UNIT_NAMES[u])
             .collect(),
         static_equilibrium_ms: Stats::of(statics.ms),
+        static_equilibrium_fastest_ms: Stats::of(statics.fastest_ms),
         newton_iterations: Stats::of(statics.iterations),
         static_factorizations_per_solve: statics.factorizations,
         dynamic_scheme: SEMI_IMPLICIT,
@@ -455,6 +483,7 @@ pub fn artisynth_bench(dir: &std::path::Path) -> Result<ArtisynthBench> {
         realtime_factor_dt5ms: fast.map(|t| t.realtime),
         realtime_factor_dt5ms_steady: fast.map(|t| t.realtime_steady),
         realtime_factor_dt5ms_runs: fast.map(DynTiming::runs),
+        realtime_factor_dt5ms_fastest_steps: fast.map(|t| t.realtime_fastest_steps),
         dynamic_end_to_static_cm: fast.map(|t| t.end_cm),
         dynamic_cold: cold.as_ref().map(DynTiming::cold),
         dynamic_exact_newton: exact.as_ref().map(DynTiming::exact),

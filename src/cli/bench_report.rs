@@ -56,6 +56,9 @@ pub struct LevelBench {
     pub dofs: usize,
     /// Static equilibria of the bench patterns from rest, rest cache on (ms).
     pub static_equilibrium_ms: Stats,
+    /// Each pattern's fastest of 5 solves from rest (ms): every solve of a pattern does the same
+    /// work, so this is its cost without the scheduler's interruptions.
+    pub static_equilibrium_fastest_ms: Stats,
     /// Their Newton iterations.
     pub newton_iterations: Stats,
     /// Mean factorisations per solve.
@@ -76,6 +79,9 @@ pub struct LevelBench {
     pub realtime_factor_dt5ms_steady: Option<f64>,
     /// Runs timed and the range of their real-time factors.
     pub realtime_factor_dt5ms_runs: Option<Runs>,
+    /// Real-time factor from each step's fastest time over the runs: every run does the same
+    /// work, so this is its cost without the scheduler's interruptions.
+    pub realtime_factor_dt5ms_fastest_steps: Option<f64>,
     /// Largest posture-point distance from the static equilibrium after 200 ms (cm).
     pub dynamic_end_to_static_cm: Option<f64>,
     /// What the start cache is.
@@ -103,6 +109,8 @@ pub struct ArtisynthBench {
     pub units_timed: Vec<&'static str>,
     /// Static equilibria of each timed unit at 0.2 from rest (ms).
     pub static_equilibrium_ms: Stats,
+    /// Each unit's fastest of 5 solves from rest (ms).
+    pub static_equilibrium_fastest_ms: Stats,
     /// Their Newton iterations.
     pub newton_iterations: Stats,
     /// Mean factorisations per solve.
@@ -119,6 +127,9 @@ pub struct ArtisynthBench {
     pub realtime_factor_dt5ms_steady: Option<f64>,
     /// Runs timed and the range of their real-time factors.
     pub realtime_factor_dt5ms_runs: Option<Runs>,
+    /// Real-time factor from each step's fastest time over the runs: every run does the same
+    /// work, so this is its cost without the scheduler's interruptions.
+    pub realtime_factor_dt5ms_fastest_steps: Option<f64>,
     /// Largest posture-point distance from the static equilibrium after 200 ms (cm).
     pub dynamic_end_to_static_cm: Option<f64>,
     /// A fresh simulator's first run.
@@ -258,12 +269,14 @@ struct Row<'a> {
     elements: usize,
     dofs: usize,
     static_ms: Stats,
+    static_fastest: Stats,
     cold_static_median: Option<f64>,
     scheme: &'a str,
     step_median: Option<f64>,
     step_first: Option<f64>,
     realtime: Option<f64>,
     runs: Option<Runs>,
+    fastest_steps: Option<f64>,
     steady: Option<f64>,
     end_cm: Option<f64>,
     cold: Option<ColdRun>,
@@ -279,12 +292,14 @@ impl LevelBench {
             elements: self.elements,
             dofs: self.dofs,
             static_ms: self.static_equilibrium_ms,
+            static_fastest: self.static_equilibrium_fastest_ms,
             cold_static_median: Some(self.static_cold.equilibrium_ms.median),
             scheme: self.dynamic_scheme,
             step_median: self.dynamic_step_ms.map(|s| s.median),
             step_first: self.dynamic_step_ms.map(|s| s.first),
             realtime: self.realtime_factor_dt5ms,
             runs: self.realtime_factor_dt5ms_runs,
+            fastest_steps: self.realtime_factor_dt5ms_fastest_steps,
             steady: self.realtime_factor_dt5ms_steady,
             end_cm: self.dynamic_end_to_static_cm,
             cold: self.dynamic_cold,
@@ -302,12 +317,14 @@ impl ArtisynthBench {
             elements: self.elements,
             dofs: self.dofs,
             static_ms: self.static_equilibrium_ms,
+            static_fastest: self.static_equilibrium_fastest_ms,
             cold_static_median: None,
             scheme: self.dynamic_scheme,
             step_median: self.dynamic_step_ms.median,
             step_first: self.dynamic_step_ms.first,
             realtime: self.realtime_factor_dt5ms,
             runs: self.realtime_factor_dt5ms_runs,
+            fastest_steps: self.realtime_factor_dt5ms_fastest_steps,
             steady: self.realtime_factor_dt5ms_steady,
             end_cm: self.dynamic_end_to_static_cm,
             cold: self.dynamic_cold,
@@ -370,7 +387,7 @@ pub fn print_text(r: &BenchReport) {
 
 fn print_row(l: &Row) {
     println!(
-        "{} ({} elements, {} dofs): static equilibrium median {:.2} ms (max {:.2}{}); {}: step median {:.2} ms (first {:.2}), {:.2}× real time at dt = 5 ms (median of {} runs from rest, {:.2}–{:.2}; {:.2}× after the first step), {:.4} cm from static after 200 ms; exact Newton {:.2}×",
+        "{} ({} elements, {} dofs): static equilibrium median {:.2} ms (max {:.2}{}; fastest of 5 per pattern: median {:.2}); {}: step median {:.2} ms (first {:.2}), {:.2}× real time at dt = 5 ms (median of {} runs from rest, {:.2}–{:.2}; {:.2}× after the first step; {:.2}× from each step's fastest run), {:.4} cm from static after 200 ms; exact Newton {:.2}×",
         l.name,
         l.elements,
         l.dofs,
@@ -380,6 +397,7 @@ fn print_row(l: &Row) {
             Some(c) => format!("; without the rest cache {c:.2}"),
             None => String::new(),
         },
+        num(Some(l.static_fastest.median)),
         l.scheme,
         num(l.step_median),
         num(l.step_first),
@@ -388,6 +406,7 @@ fn print_row(l: &Row) {
         num(l.runs.map(|r| r.min)),
         num(l.runs.map(|r| r.max)),
         num(l.steady),
+        num(l.fastest_steps),
         num(l.end_cm),
         num(l.exact.map(|e| e.realtime_factor_dt5ms)),
     );
@@ -442,21 +461,25 @@ pub fn markdown(r: &BenchReport) -> String {
         "Measured by `glossa bench --markdown` on {}, one thread per solve.\n\n",
         machine()
     );
-    md += "| mesh | elements / DOFs | static equilibrium from rest, median of 21 patterns (ms) | \
+    md += "| mesh | elements / DOFs | static equilibrium from rest, median of the patterns (ms) | \
+           the same, each pattern's fastest of 5 (ms) | \
            without the rest cache (ms) | semi-implicit step, median (ms) | real time, 200 ms from rest \
-           (median of 5 runs) | a fresh simulator's first run | tracking / exact Newton | end of 200 ms \
-           vs static (cm) |\n|---|---|---|---|---|---|---|---|---|\n";
+           (median of 5 runs) | the same from each step's fastest run | a fresh simulator's first run | \
+           tracking / exact Newton | end of 200 ms vs static (cm) |\n\
+           |---|---|---|---|---|---|---|---|---|---|---|\n";
     let rows = r.rows();
     for l in &rows {
         md += &format!(
-            "| {} | {} / {} | {} | {} | {} | {}× | {}× | {}× / {}× | {} |\n",
+            "| {} | {} / {} | {} | {} | {} | {} | {}× | {}× | {}× | {}× / {}× | {} |\n",
             l.name,
             l.elements,
             l.dofs,
             cell(Some(l.static_ms.median), 2),
+            cell(Some(l.static_fastest.median), 2),
             cell(l.cold_static_median, 2),
             cell(l.step_median, 3),
             cell(l.realtime, 1),
+            cell(l.fastest_steps, 1),
             cell(l.cold.map(|c| c.realtime_factor_dt5ms), 1),
             cell(l.tracking.map(|t| t.realtime_factor_dt5ms), 1),
             cell(l.exact.map(|e| e.realtime_factor_dt5ms), 2),
@@ -515,6 +538,10 @@ mod tests {
                 median: 3.71,
                 ..Default::default()
             },
+            static_equilibrium_fastest_ms: Stats {
+                median: 3.2,
+                ..Default::default()
+            },
             static_cold: StaticCold {
                 equilibrium_ms: Stats {
                     median: 5.2,
@@ -527,6 +554,7 @@ mod tests {
                 ..Default::default()
             }),
             realtime_factor_dt5ms: Some(28.7),
+            realtime_factor_dt5ms_fastest_steps: Some(31.4),
             dynamic_cold: Some(ColdRun {
                 realtime_factor_dt5ms: 18.6,
                 ..Default::default()
@@ -554,7 +582,7 @@ mod tests {
             .expect("a level-1 row");
         assert_eq!(
             row,
-            "| level 1 | 240 / 949 | 3.71 | 5.20 | 0.161 | 28.7× | 18.6× | 9.2× / 0.78× | 0.0478 |"
+            "| level 1 | 240 / 949 | 3.71 | 3.20 | 5.20 | 0.161 | 28.7× | 31.4× | 18.6× | 9.2× / 0.78× | 0.0478 |"
         );
         assert_eq!(md.lines().filter(|l| l.starts_with("| level")).count(), 1);
     }
