@@ -14,6 +14,10 @@ use crate::acoustics::{formants, nearest_vowel, TractOptions};
 pub const MID_WINDOW_S: f64 = 0.04;
 /// Half-width of the window whose level is compared (closure and vowel middles), s.
 pub const LEVEL_WINDOW_S: f64 = 0.015;
+/// How far outside a closure its transitions are read, s: about the first and last glottal
+/// pulse of the vowels beside it, where formant transitions are measured (Delattre, Liberman &
+/// Cooper 1955; Kewley-Port 1982).
+pub const TRANSITION_S: f64 = 0.01;
 
 /// A vowel's measurement at its middle.
 #[derive(Debug, Clone, serde::Serialize)]
@@ -42,6 +46,10 @@ pub struct ClosureReport {
     /// EPG electrodes in contact per zone at the middle step: alveolar, palatal, velar.
     pub epg_contacts: [usize; 3],
     pub epg_full_rows: Vec<usize>,
+    /// F1–F3 of the tract (chain matrix, Hz) [`TRANSITION_S`] before the closure starts and
+    /// after it ends: where the transitions into and out of it arrive.
+    pub formants_into_hz: Vec<f64>,
+    pub formants_out_hz: Vec<f64>,
 }
 
 /// One acoustic segment of the report.
@@ -77,6 +85,15 @@ fn state_at(trace: &Trace, t: f64) -> &super::execute::TractState {
     &trace.states[k]
 }
 
+/// F1–F3 of the tract's chain-matrix transfer function at the step nearest t (Hz).
+fn tract_formants(trace: &Trace, t: f64) -> Vec<f64> {
+    formants(&state_at(trace, t).area, &TractOptions::default())
+        .iter()
+        .take(3)
+        .map(|f| f.freq_hz)
+        .collect()
+}
+
 fn vowel_report(seg: &Segment, trace: &Trace, x: &[f64], fs: f64) -> VowelReport {
     let t = middle(seg);
     let i0 = ((t - MID_WINDOW_S) * fs).max(0.0) as usize;
@@ -87,11 +104,7 @@ fn vowel_report(seg: &Segment, trace: &Trace, x: &[f64], fs: f64) -> VowelReport
     } else {
         Vec::new()
     };
-    let tract: Vec<f64> = formants(&state_at(trace, t).area, &TractOptions::default())
-        .iter()
-        .take(3)
-        .map(|f| f.freq_hz)
-        .collect();
+    let tract = tract_formants(trace, t);
     let heard = match lpc.as_slice() {
         [f1, f2, ..] => nearest_vowel(*f1, *f2),
         _ => "?",
@@ -126,6 +139,8 @@ fn closure_report(
         level_db: 20.0 * (level.max(1e-300) / vowel_rms.max(1e-300)).log10(),
         epg_contacts: [zone(Zone::Alveolar), zone(Zone::Palatal), zone(Zone::Velar)],
         epg_full_rows: st.epg.full_rows(),
+        formants_into_hz: tract_formants(trace, (seg.start_s - TRANSITION_S).max(0.0)),
+        formants_out_hz: tract_formants(trace, seg.end_s + TRANSITION_S),
     }
 }
 

@@ -150,6 +150,40 @@ fn velar_closure_is_sealed_and_quiet() {
     assert_eq!(epg[0], 0, "{epg:?}");
 }
 
+/// The formant transitions into and out of each stop point the way measured ones do
+/// (Delattre, Liberman & Cooper 1955; Kewley-Port 1982; Stevens 1998 ch. 7): F1 falls from
+/// the open vowel /a/ toward the closure (from /i/, whose F1 is already near the closed tract's,
+/// there is little to fall); F2 rises from /a/ toward the alveolar locus (about 1800 Hz) for
+/// /t/; F2 and F3 come together at a velar (the velar pinch), beside /a/ and the front vowel /i/.
+/// Read from the tract's chain-matrix formants 10 ms outside each closure, against the vowels'
+/// middles, at 3 syllables/s.
+#[test]
+fn formant_transitions_point_the_right_way() {
+    for (text, check) in [("a t a", "alveolar"), ("a k a", "velar"), ("i k i", "velar")] {
+        let u = say(text, 3.0, 0.005);
+        let seg = &u.report.segments;
+        let c = seg[1].closure.as_ref().expect("a closure");
+        let mids = [&seg[0], &seg[2]].map(|s| vowel(s).tract_formants_hz.clone());
+        let edges = [&c.formants_into_hz, &c.formants_out_hz];
+        for (mid, edge) in mids.iter().zip(edges) {
+            eprintln!("{text}: vowel middle {mid:.0?} Hz, closure edge {edge:.0?} Hz");
+            if text.starts_with('a') {
+                assert!(edge[0] < mid[0] - 100.0, "{text}: F1 {edge:?} vs {mid:?}");
+            }
+            match check {
+                "alveolar" => assert!(
+                    edge[1] > mid[1] + 200.0 && (1500.0..2100.0).contains(&edge[1]),
+                    "{text}: F2 {edge:?} vs {mid:?}"
+                ),
+                _ => assert!(
+                    edge[2] - edge[1] < 0.8 * (mid[2] - mid[1]),
+                    "{text}: F3 - F2 {edge:?} vs {mid:?}"
+                ),
+            }
+        }
+    }
+}
+
 /// Fast speech at a fine step: "a k i" at 8 syllables/s, dt 1 ms, stays finite throughout.
 #[test]
 fn fast_speech_at_1_ms_stays_finite() {
