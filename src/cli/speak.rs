@@ -109,7 +109,7 @@ pub fn run(args: &SpeakArgs) -> Result<()> {
         _ => speak(&mut sim, &req.plan, &req.label, &req.opts)?,
     };
     if let Some(path) = &args.wav {
-        write_wav(path, &normalised(&u.samples, PEAK), req.opts.sample_rate)?;
+        write_sound(path, &u.samples, req.opts.sample_rate)?;
     }
     if let Some(path) = &args.epg {
         let name = path.display().to_string();
@@ -124,6 +124,11 @@ pub fn run(args: &SpeakArgs) -> Result<()> {
         print_report(&u.report);
     }
     Ok(())
+}
+
+/// Writes the sound as `--wav` does: normalised to the synthesis peak, 16-bit mono at `rate`.
+pub fn write_sound(path: &std::path::Path, samples: &[f64], rate: u32) -> Result<()> {
+    write_wav(path, &normalised(samples, PEAK), rate)
 }
 
 fn fmt_hz(f: &[f64]) -> String {

@@ -10,7 +10,7 @@ use crate::error::{GlossaError, Result};
 use crate::model::Model;
 use crate::muscle::units::N_UNITS;
 use crate::sim::Simulator;
-use crate::solve::dynamic::StepOptions;
+use crate::solve::dynamic::{DynState, StepOptions, StepStats};
 use crate::speaker::anatomy::Speaker;
 use crate::system::build::{ContactPair, EffectOptions};
 
@@ -97,46 +97,94 @@ pub fn execute_observed(
     dt: f64,
     observe: &mut dyn FnMut(StepView),
 ) -> Result<Trace> {
-    check_dt(dt)?;
-    let zero = [0.0; N_UNITS];
-    sim.q = sim.rest_q();
-    sim.equilibrate(&zero, 0.0)?;
-    sim.stepping = StepOptions::default();
-    let ext = Extractor::new(&sim.model);
-    let lm = Landmarks::new(&sim.model.speaker);
-    let palate = Palate::new(&sim.model.speaker);
-    let first = plan.commands.first().map(|c| c.lips);
-    let mut lips = LipMotion::at(first.ok_or_else(|| GlossaError::Invalid("empty plan".into()))?);
-    let picture = |sim: &Simulator, t: f64, lips| -> Result<TractState> {
-        let tract = ext.extract_sim(sim)?;
+    let mut run = Execution::start(sim, plan, dt)?;
+    observe(run.view(sim));
+    while run.step(sim)? {
+        observe(run.view(sim));
+    }
+    Ok(run.finish())
+}
+
+/// A plan being executed one step at a time ([`execute_observed`] drives it to the end; a
+/// viewer may drive it at its own pace). It owns what the steps need between calls; the
+/// simulator stays the caller's and must be the one [`Execution::start`] was given.
+pub struct Execution {
+    plan: Plan,
+    dt: f64,
+    ext: Extractor,
+    lm: Landmarks,
+    palate: Palate,
+    lips: LipMotion,
+    /// The dynamic state, made on the first step (the start state is the rest equilibrium).
+    dynamic: Option<DynState>,
+    activations: [f64; N_UNITS],
+    stats: SolverStats,
+    states: Vec<TractState>,
+    steps: usize,
+    last_step: Option<(StepStats, f64)>,
+}
+
+impl Execution {
+    /// Puts `sim` at its rest equilibrium and pictures the start state (t = 0).
+    pub fn start(sim: &mut Simulator, plan: &Plan, dt: f64) -> Result<Execution> {
+        check_dt(dt)?;
+        let zero = [0.0; N_UNITS];
+        sim.q = sim.rest_q();
+        sim.equilibrate(&zero, 0.0)?;
+        sim.stepping = StepOptions::default();
+        let first = plan.commands.first().map(|c| c.lips);
+        let lips = LipMotion::at(first.ok_or_else(|| GlossaError::Invalid("empty plan".into()))?);
+        let mut run = Execution {
+            plan: plan.clone(),
+            dt,
+            ext: Extractor::new(&sim.model),
+            lm: Landmarks::new(&sim.model.speaker),
+            palate: Palate::new(&sim.model.speaker),
+            lips,
+            dynamic: None,
+            activations: zero,
+            stats: SolverStats::default(),
+            states: Vec::new(),
+            steps: (plan.duration_s / dt).round() as usize,
+            last_step: None,
+        };
+        let first = run.picture(sim, 0.0)?;
+        run.states.push(first);
+        Ok(run)
+    }
+
+    fn picture(&self, sim: &Simulator, t: f64) -> Result<TractState> {
+        let tract = self.ext.extract_sim(sim)?;
         Ok(TractState {
             t_s: t,
-            area: tract.area_function()?.with_lips(&lips, LIP_SECTION_CM)?,
-            constrictions: constrictions(&tract, &lm),
-            epg: palate.frame(&ext.surface, &sim.positions()),
+            area: tract
+                .area_function()?
+                .with_lips(&self.lips.tube, LIP_SECTION_CM)?,
+            constrictions: constrictions(&tract, &self.lm),
+            epg: self.palate.frame(&self.ext.surface, &sim.positions()),
         })
-    };
-    let mut states = vec![picture(sim, 0.0, lips.tube)?];
-    observe(StepView {
-        sim,
-        activations: &zero,
-        state: &states[0],
-        step: None,
-        wall_ms: 0.0,
-    });
-    let mut st = sim.start_dynamic(&zero, 0.0)?;
-    let mut a = zero;
-    let mut stats = SolverStats::default();
-    let steps = (plan.duration_s / dt).round() as usize;
-    for k in 0..steps {
-        let t0 = k as f64 * dt;
-        activation_step(&mut a, &plan.excitation(t0), dt);
-        if let Some(c) = plan.command_at(t0) {
-            lips.step(&c.lips, dt);
+    }
+
+    /// Takes the next step of dt on `sim`: the activations toward the plan's commands, the lip
+    /// tube toward the command's, one trapezoidal step, the tract pictured. False (and nothing
+    /// done) once the plan has been said.
+    pub fn step(&mut self, sim: &mut Simulator) -> Result<bool> {
+        let k = self.steps_done();
+        if k >= self.steps {
+            return Ok(false);
         }
+        let (dt, t0) = (self.dt, k as f64 * self.dt);
+        if self.dynamic.is_none() {
+            self.dynamic = Some(sim.start_dynamic(&[0.0; N_UNITS], 0.0)?);
+        }
+        activation_step(&mut self.activations, &self.plan.excitation(t0), dt);
+        if let Some(c) = self.plan.command_at(t0) {
+            self.lips.step(&c.lips, dt);
+        }
+        let st = self.dynamic.as_mut().expect("dynamic state");
         let clock = std::time::Instant::now();
         let s = sim
-            .step(&mut st, &a, dt)
+            .step(st, &self.activations, dt)
             .map_err(|e| GlossaError::Solver(format!("step at t = {t0:.3} s: {e}")))?;
         if st.q.iter().any(|v| !v.is_finite()) {
             return Err(GlossaError::Solver(format!(
@@ -144,6 +192,7 @@ pub fn execute_observed(
             )));
         }
         let step_s = clock.elapsed().as_secs_f64();
+        let stats = &mut self.stats;
         stats.dynamics_s += step_s;
         stats.steps += 1;
         stats.newton_iterations += s.newton_iterations;
@@ -151,19 +200,92 @@ pub fn execute_observed(
         stats.factorizations += s.factorizations;
         stats.halvings += s.halvings;
         let clock = std::time::Instant::now();
-        states.push(picture(sim, t0 + dt, lips.tube)?);
-        stats.extraction_s += clock.elapsed().as_secs_f64();
-        observe(StepView {
-            sim,
-            activations: &a,
-            state: states.last().expect("a state per step"),
-            step: Some(&s),
-            wall_ms: step_s * 1e3,
-        });
+        let state = self.picture(sim, t0 + dt)?;
+        self.states.push(state);
+        self.stats.extraction_s += clock.elapsed().as_secs_f64();
+        self.last_step = Some((s, step_s * 1e3));
+        Ok(true)
     }
-    Ok(Trace {
-        states,
-        stats,
-        dt_s: dt,
-    })
+
+    /// What an observer sees of the latest state (the start state before the first step).
+    pub fn view<'a>(&'a self, sim: &'a Simulator) -> StepView<'a> {
+        StepView {
+            sim,
+            activations: &self.activations,
+            state: self.state(),
+            step: self.last_step.as_ref().map(|(s, _)| s),
+            wall_ms: self.last_step.as_ref().map_or(0.0, |(_, ms)| *ms),
+        }
+    }
+
+    /// The latest state.
+    pub fn state(&self) -> &TractState {
+        self.states.last().expect("the start state")
+    }
+
+    /// The activations in force (after the activation dynamics).
+    pub fn activations(&self) -> &[f64; N_UNITS] {
+        &self.activations
+    }
+
+    /// The plan being said.
+    pub fn plan(&self) -> &Plan {
+        &self.plan
+    }
+
+    /// Steps taken so far, and in all.
+    pub fn steps_done(&self) -> usize {
+        self.states.len() - 1
+    }
+
+    /// Steps the plan takes in all.
+    pub fn steps_total(&self) -> usize {
+        self.steps
+    }
+
+    /// Whether every step has been taken.
+    pub fn finished(&self) -> bool {
+        self.steps_done() >= self.steps
+    }
+
+    /// The run so far as a trace.
+    pub fn finish(self) -> Trace {
+        Trace {
+            states: self.states,
+            stats: self.stats,
+            dt_s: self.dt,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::speech::plan::{parse_utterance, plan_utterance};
+
+    /// Stepping an execution by hand gives the run `execute` makes, state for state, and a
+    /// finished execution takes no more steps.
+    #[test]
+    fn stepping_by_hand_matches_the_whole_run() {
+        let plan = plan_utterance(&parse_utterance("a").unwrap(), 20.0, 120.0).unwrap();
+        let mut sim = speaking_simulator().unwrap();
+        let whole = execute(&mut sim, &plan, 0.005).unwrap();
+        let mut run = Execution::start(&mut sim, &plan, 0.005).unwrap();
+        assert_eq!(run.steps_done(), 0);
+        let mut n = 0;
+        while run.step(&mut sim).unwrap() {
+            n += 1;
+            assert_eq!(run.steps_done(), n);
+            assert!(run.view(&sim).step.is_some());
+        }
+        assert!(run.finished() && n == run.steps_total() && n == 30);
+        assert!(!run.step(&mut sim).unwrap(), "no step after the end");
+        let trace = run.finish();
+        assert_eq!(trace.states.len(), whole.states.len());
+        for (a, b) in trace.states.iter().zip(&whole.states) {
+            assert_eq!(a.t_s, b.t_s);
+            assert_eq!(a.epg.rows, b.epg.rows);
+            assert_eq!(a.area.profile_cm(), b.area.profile_cm());
+        }
+    }
 }

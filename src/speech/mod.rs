@@ -92,6 +92,18 @@ pub fn speak_observed(
 ) -> Result<Utterance> {
     let clock = Instant::now();
     let trace = execute::execute_observed(sim, plan, o.dt_s, observe)?;
+    voice(plan, trace, utterance, o, clock)
+}
+
+/// The sound and report of an executed plan: its source frames, the time-domain synthesis and
+/// the segment measurements. `clock` is when saying began (the report's wall time runs from it).
+pub fn voice(
+    plan: &Plan,
+    trace: execute::Trace,
+    utterance: &str,
+    o: &SpeakOptions,
+    clock: Instant,
+) -> Result<Utterance> {
     let segs = segments::segments(plan, &trace);
     let (frames, bursts) = segments::source_frames(plan, &trace, &segs);
     let synth_clock = Instant::now();

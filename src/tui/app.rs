@@ -1,6 +1,7 @@
 //! App state and the one place actions change it. Keys and script lines both become `Action`s,
 //! so the interactive and scripted sessions run the same code.
 use super::gestures::{target_name, vowel, N_TARGETS};
+use super::speak::SpeakMode;
 use super::vowels::{mean_choice, mean_list, parse_choice, FormantChoice};
 use super::worker::{
     Command, ControlKind, FormantStep, ModelStatus, Reply, Scene, Update, VowelSpace,
@@ -141,6 +142,8 @@ pub enum PromptKind {
     TargetFile,
     /// A formant target `F1,F2[,F3]` or a vowel mean (`F`).
     Formants,
+    /// An utterance for speak mode (`u`, `e`): phonemes separated by spaces.
+    Utterance,
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -214,6 +217,21 @@ pub enum Action {
     TogglePerturb,
     /// Set the jaw force on or off.
     SetPerturb(bool),
+    /// `u`: enter speak mode (the utterance prompt opens), or leave it.
+    ToggleSpeak,
+    /// Enter or leave speak mode.
+    SetSpeak(bool),
+    /// `e`: type an utterance on the status line (enters speak mode).
+    OpenUtterancePrompt,
+    /// `1`–`4`: say shipped example `i` (`speak::EXAMPLES`; enters speak mode).
+    SpeakExample(usize),
+    /// Say this utterance (phonemes separated by spaces; enters speak mode).
+    Say(String),
+    /// Syllables per second of the next utterance (enters speak mode).
+    SpeakRate(f64),
+    /// `w`: write the finished utterance's WAV to this path (default
+    /// `speak::default_wav_path`).
+    WriteWav(Option<String>),
     /// Show or hide the keys.
     ToggleHelp,
     /// Quit (an open recording is finished).
@@ -305,6 +323,8 @@ pub struct App {
     pub vowel_space: VowelSpace,
     /// Whether the F1–F2 panel is shown.
     pub show_plane: bool,
+    /// Speak mode, while it is on.
+    pub speak: Option<SpeakMode>,
 }
 
 impl Default for App {
@@ -359,6 +379,7 @@ impl App {
             formant_path: Vec::new(),
             vowel_space: VowelSpace::default(),
             show_plane: false,
+            speak: None,
         }
     }
 
@@ -425,6 +446,14 @@ impl App {
                 self.activations[self.selected] = v.clamp(0.0, 1.0);
             }
             Action::Zero => self.activations = [0.0; N_UNITS],
+            Action::ToggleSpeak
+            | Action::SetSpeak(_)
+            | Action::OpenUtterancePrompt
+            | Action::SpeakExample(_)
+            | Action::Say(_)
+            | Action::SpeakRate(_)
+            | Action::WriteWav(_) => out = self.apply_speak(a),
+            Action::Step if self.speak.is_some() => out = self.speak_step(),
             Action::Step => match (self.controller, self.target_posture()) {
                 (Controller::Manual, _) => out.push(self.step_command()),
                 (Controller::Formants, _) => out.extend(self.formant_command()),
@@ -477,6 +506,7 @@ impl App {
             Action::ClosePrompt => self.prompt = None,
             Action::SubmitPrompt(text) => match self.prompt_kind {
                 PromptKind::TargetFile => return self.apply(Action::LoadTargetFile(text)),
+                PromptKind::Utterance => return self.apply(Action::Say(text)),
                 PromptKind::Formants => {
                     self.prompt = None;
                     match parse_choice(&text, &self.means) {
@@ -729,6 +759,9 @@ impl App {
                 self.error = None;
                 let d_before = self.distance();
                 let qp = u.qp.clone();
+                if let Some(sf) = &u.speech {
+                    self.on_speech(sf.clone());
+                }
                 if let Some(fs) = &u.formant {
                     if fs.accepted {
                         self.formant_path
@@ -845,6 +878,9 @@ impl App {
                 "lips": f.lips,
                 "stop_reason": f.stop,
             });
+        }
+        if let Some(sp) = self.speak_json() {
+            v["speak"] = sp;
         }
         let vs = &self.vowel_space;
         v["vowel_space"] = json!({

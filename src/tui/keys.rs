@@ -3,7 +3,7 @@ use super::app::Action;
 use crossterm::event::{KeyCode, KeyEvent, KeyEventKind, KeyModifiers};
 
 /// The keys and what they do, as the help overlay lists them.
-pub const HELP: [(&str, &str); 20] = [
+pub const HELP: [(&str, &str); 24] = [
     (
         "space",
         "one step (dt = 5 ms / one equilibrium / one QP iteration)",
@@ -41,6 +41,22 @@ pub const HELP: [(&str, &str); 20] = [
         "F1–F2 panel on / off (hull, means, current point, target)",
     ),
     ("s", "start / stop recording to recordings/tui-*.rrd"),
+    (
+        "u",
+        "speak mode on / off: type an utterance (a i u e o k g t d), Enter",
+    ),
+    (
+        "e",
+        "speak mode: type another utterance (Enter says, Esc cancels)",
+    ),
+    (
+        "1–4",
+        "speak mode: say an example: a i u e o / a k a / a t a / o k o",
+    ),
+    (
+        "w",
+        "speak mode: write the finished utterance as recordings/speak-*.wav",
+    ),
     ("a", "acoustics on / off (formants, area function)"),
     ("m", "muscle set: all / extrinsic (others forced to 0)"),
     ("p", "apply / remove a 5 N downward force on the jaw"),
@@ -52,7 +68,11 @@ pub const HELP: [(&str, &str); 20] = [
 
 /// The key hints of the status line.
 pub const HINTS: &str =
-    " ? help  q quit  space step  r run  ←→ unit  +− act  d mode  t/T target  f/F formant  c ctrl  a acoust";
+    " ? help  q quit  space step  r run  ←→ unit  +− act  d mode  t/T target  f/F formant  c ctrl  a acoust  u speak";
+
+/// The key hints of the status line in speak mode.
+pub const SPEAK_HINTS: &str =
+    " ? help  q quit  u leave  e type  1–4 pick  space 5 ms step  r run  w write WAV";
 
 /// The action of key `k`, if it has one.
 pub fn action(k: &KeyEvent) -> Option<Action> {
@@ -84,6 +104,10 @@ pub fn action(k: &KeyEvent) -> Option<Action> {
         KeyCode::Char('?') | KeyCode::Char('h') => Action::ToggleHelp,
         KeyCode::Esc => Action::ToggleHelp,
         KeyCode::Char('q') => Action::Quit,
+        KeyCode::Char('u') => Action::ToggleSpeak,
+        KeyCode::Char('e') => Action::OpenUtterancePrompt,
+        KeyCode::Char('w') => Action::WriteWav(None),
+        KeyCode::Char(c @ '1'..='4') => Action::SpeakExample(c as usize - '1' as usize),
         _ => return None,
     })
 }

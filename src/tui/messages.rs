@@ -1,5 +1,6 @@
 //! The plain-data messages between the UI (or a script) and the simulation thread: commands
 //! in, updates and replies out. Nothing here touches the engine's internals.
+use crate::acoustics::area3d::epg::Frame as EpgFrame;
 use crate::acoustics::auditory::FormantTarget;
 use crate::acoustics::vowel_plane::Pt;
 use crate::acoustics::LipTube;
@@ -7,6 +8,7 @@ use crate::model::Model;
 use crate::muscle::units::N_UNITS;
 use crate::posture::Posture;
 use crate::sim::Snapshot;
+use crate::speech::SpeakReport;
 use crate::system::EffectStats;
 use std::path::PathBuf;
 
@@ -66,8 +68,61 @@ pub enum Command {
     /// Acoustics off (`None`) or on with this lip tube (`"neutral"` or a vowel). When on, every
     /// later state carries its formants and area function; the current state is analysed now.
     Acoustics(Option<String>),
+    /// Speak mode: plan `utterance` (phonemes separated by spaces) at `rate` syllables/s on a
+    /// fresh speaking simulator and show its start state (rest, t = 0).
+    SpeakStart {
+        /// The phonemes, e.g. "a k a".
+        utterance: String,
+        /// Syllables per second.
+        rate: f64,
+    },
+    /// Speak mode: the next step of the speech dynamics (the last one also synthesises the
+    /// sound, as `glossa speak` does).
+    SpeakStep,
+    /// Speak mode: write the finished utterance's sound to this WAV file.
+    SpeakWav(PathBuf),
+    /// Leave speak mode: drop the utterance and show the dashboard's own state again.
+    SpeakEnd,
     /// End the worker (an open recording is finished).
     Quit,
+}
+
+/// One state of an utterance in speak mode (plain data from `speech::execute::Execution`).
+#[derive(Debug, Clone)]
+pub struct SpeechFrame {
+    /// The phonemes said, separated by spaces.
+    pub utterance: String,
+    /// Syllables per second.
+    pub rate: f64,
+    /// Time of this state, s (0: the rest state before the first step).
+    pub t_s: f64,
+    /// Length of the utterance, s (edges of rest included).
+    pub duration_s: f64,
+    /// Steps taken and in all.
+    pub step: usize,
+    /// Steps the utterance takes.
+    pub steps: usize,
+    /// The phoneme whose command is in force at `t_s` and its command interval, s (None: rest).
+    pub phoneme: Option<(String, [f64; 2])>,
+    /// The activations in force (after the activation dynamics).
+    pub activations: [f64; N_UNITS],
+    /// Tongue–palate contact on the 62 electrodes.
+    pub epg: EpgFrame,
+    /// The area function, glottis → lips: `[distance from glottis cm, area cm²]` per section.
+    pub area: Vec<[f64; 2]>,
+    /// The finished utterance's report (segments, synthesis), once every step is taken.
+    pub report: Option<Box<SpeakReport>>,
+    /// Samples of the finished utterance's sound.
+    pub samples: usize,
+    /// The WAV file last written.
+    pub wav: Option<String>,
+}
+
+impl SpeechFrame {
+    /// Whether every step has been taken (and the sound synthesised).
+    pub fn finished(&self) -> bool {
+        self.report.is_some()
+    }
 }
 
 /// Formants and area function of one state (plain data).
@@ -230,6 +285,8 @@ pub struct Update {
     pub formant: Option<FormantStep>,
     /// The open recording and the frames sent to it.
     pub recording: Option<(String, usize)>,
+    /// Present when this update answers a speak-mode command.
+    pub speech: Option<SpeechFrame>,
 }
 
 #[derive(Debug, Clone)]

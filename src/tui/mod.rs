@@ -7,6 +7,7 @@ pub mod gestures;
 pub mod keys;
 pub mod messages;
 pub mod script;
+pub mod speak;
 pub mod term;
 pub mod view;
 pub mod vowels;

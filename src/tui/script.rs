@@ -92,13 +92,38 @@ pub fn parse_line(line: &str) -> std::result::Result<Vec<Action>, String> {
         ["acoustics", "off"] => one(Action::SetAcoustics(false)),
         ["perturb", "on"] => one(Action::SetPerturb(true)),
         ["perturb", "off"] => one(Action::SetPerturb(false)),
+        ["speak", "off"] => one(Action::SetSpeak(false)),
+        ["speak", "on"] => one(Action::SetSpeak(true)),
+        ["speak", "rate", r] => {
+            let r: f64 = r.parse().map_err(|_| format!("rate '{r}' is not a number"))?;
+            crate::speech::plan::check_rate_f0(r, super::worker::SPEAK_F0_HZ)
+                .map_err(|e| e.to_string())?;
+            one(Action::SpeakRate(r))
+        }
+        ["speak", "example", n] => {
+            let k = super::speak::EXAMPLES.len();
+            let i = n
+                .parse::<usize>()
+                .ok()
+                .filter(|i| (1..=k).contains(i))
+                .ok_or_else(|| format!("example '{n}': expected 1..={k}"))?;
+            one(Action::SpeakExample(i - 1))
+        }
+        ["speak", phonemes @ ..] => {
+            let text = phonemes.join(" ");
+            crate::speech::plan::parse_utterance(&text).map_err(|e| e.to_string())?;
+            one(Action::Say(text))
+        }
+        ["wav"] => one(Action::WriteWav(None)),
+        ["wav", f] => one(Action::WriteWav(Some(f.to_string()))),
         ["quit"] => one(Action::Quit),
         _ => Err(format!(
             "cannot read '{line}' (actions: select U, next, prev, set U V, inc, dec, zero, \
                  step [N], run, mode static|dynamic, target 1..10|a|i|u|e|o|FILE.csv|off, \
                  muscles all|extrinsic, controller manual|qp|feedback|feedforward|integrated|formants, \
                  formants F1,F2[,F3]|LABEL|SET/LABEL|off, plane on|off, \
-                 acoustics on|off, perturb on|off, record FILE.rrd|off, quit)"
+                 acoustics on|off, perturb on|off, record FILE.rrd|off, \
+                 speak PHONEMES|example 1..4|rate R|on|off, wav [FILE.wav], quit)"
         )),
     }
 }

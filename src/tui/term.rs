@@ -89,6 +89,7 @@ fn event_loop(
                             | Action::ToggleHelp
                             | Action::OpenPrompt
                             | Action::OpenFormantPrompt
+                            | Action::OpenUtterancePrompt
                             | Action::ClosePrompt
                             | Action::TogglePlane
                     );

@@ -25,14 +25,17 @@ use std::thread::JoinHandle;
 use std::time::Instant;
 
 pub use super::messages::{
-    Acoustics, Command, ControlKind, FormantStep, ModelStatus, QpStep, Reply, Scene, Update,
-    VowelSpace, MODEL_PATHS,
+    Acoustics, Command, ControlKind, FormantStep, ModelStatus, QpStep, Reply, Scene, SpeechFrame,
+    Update, VowelSpace, MODEL_PATHS,
 };
 use super::vowels::{self, VowelSpaceInput};
 use crate::acoustics::auditory::FormantTarget;
 use crate::control::auditory::{AuditoryLoop, AuditoryOptions, Plan as AuditoryPlan};
 use crate::control::target_generator::TargetGenerator;
 use crate::control::vowel_space::Sample;
+
+mod speak;
+pub use speak::F0_HZ as SPEAK_F0_HZ;
 
 /// Time step of one dynamic step (s).
 pub const DT: f64 = 0.005;
@@ -191,6 +194,8 @@ struct State {
     lips: Option<String>,
     extractor: Extractor,
     lip_table: LipTable,
+    /// The utterance of speak mode, while one is loaded.
+    speech: Option<speak::Speech>,
 }
 
 fn update(
@@ -230,6 +235,7 @@ fn update(
             .recorder
             .as_ref()
             .map(|r| (r.path().display().to_string(), r.frames())),
+        speech: None,
     }
 }
 
@@ -368,6 +374,7 @@ fn run(
         lips: None,
         extractor,
         lip_table,
+        speech: None,
     };
     let initial = update(
         &sim,
@@ -425,6 +432,10 @@ fn run(
                 ))),
                 Err(e) => Reply::Error(e.to_string()),
             },
+            Command::SpeakStart { .. }
+            | Command::SpeakStep
+            | Command::SpeakWav(_)
+            | Command::SpeakEnd => speak_command(&sim, &mut st, cmd),
             Command::Control {
                 kind,
                 act,
@@ -488,6 +499,37 @@ fn run(
         r.finish()?;
     }
     Ok(())
+}
+
+/// A speak-mode command: start an utterance, step it, write its WAV, or leave (the
+/// dashboard's own state is shown again). Errors leave the worker alive.
+fn speak_command(sim: &Simulator, st: &mut State, cmd: Command) -> Reply {
+    let t = Instant::now();
+    let r = match cmd {
+        Command::SpeakStart { utterance, rate } => {
+            st.speech = None;
+            speak::Speech::start(&utterance, rate).map(|s| st.speech = Some(s))
+        }
+        Command::SpeakStep => speech_mut(st).and_then(|s| s.step()),
+        Command::SpeakWav(path) => speech_mut(st).and_then(|s| s.write_wav(&path)),
+        _ => {
+            st.speech = None;
+            let act = st.last_act;
+            return Reply::Update(Box::new(update(sim, st, &act, (0, None, 0.0), false)));
+        }
+    };
+    let ms = t.elapsed().as_secs_f64() * 1e3;
+    match (r, &st.speech) {
+        (Ok(()), Some(s)) => Reply::Update(Box::new(s.update(st, ms))),
+        (Ok(()), None) => Reply::Error("speak mode: no utterance".into()),
+        (Err(e), _) => Reply::Error(e.to_string()),
+    }
+}
+
+fn speech_mut(st: &mut State) -> Result<&mut speak::Speech> {
+    st.speech.as_mut().ok_or_else(|| {
+        GlossaError::Invalid("speak mode: no utterance yet (type one with e, or pick 1–4)".into())
+    })
 }
 
 /// Start (record the current state as the first frame) or stop a recording.

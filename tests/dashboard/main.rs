@@ -4,3 +4,4 @@ mod tui_controllers;
 mod tui_formants;
 mod tui_keys_script;
 mod tui_render;
+mod tui_speak;

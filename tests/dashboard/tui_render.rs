@@ -37,6 +37,7 @@ pub(crate) fn app() -> App {
             qp: None,
             formant: None,
             recording: None,
+            speech: None,
         }),
         level: 1,
         models: Default::default(),

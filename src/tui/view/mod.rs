@@ -6,6 +6,7 @@ pub mod distance;
 pub mod help;
 pub mod midsagittal;
 pub mod plane;
+pub mod speak;
 pub mod stats;
 pub mod status;
 
@@ -45,7 +46,9 @@ pub fn draw(f: &mut Frame, app: &App) {
     } else {
         12
     };
-    if app.acoustics {
+    if app.speak.is_some() {
+        speak::render(f, right, app);
+    } else if app.acoustics {
         let [stats_area, dist_area, ac_area] = Layout::vertical([
             Constraint::Min(5),
             Constraint::Min(5),
@@ -72,7 +75,8 @@ pub fn draw(f: &mut Frame, app: &App) {
     bars::render(f, bars_area, app);
     status::render(f, status_area, app);
     if app.show_help {
-        help::render(f, centered(area, 80, 27), app);
+        let h = super::keys::HELP.len() as u16 + 5;
+        help::render(f, centered(area, 80, h), app);
     }
 }
 

@@ -1,6 +1,6 @@
 //! Panel 5: one status line — mode, run state, perturbation, errors and the key hints.
 use crate::tui::app::{App, Controller, PromptKind};
-use crate::tui::keys::HINTS;
+use crate::tui::keys::{HINTS, SPEAK_HINTS};
 use ratatui::layout::Rect;
 use ratatui::style::{Color, Style};
 use ratatui::text::{Line, Span};
@@ -16,17 +16,20 @@ pub fn render(f: &mut Frame, area: Rect, app: &App) {
     } else {
         "paused".to_string()
     };
+    let what = match app.speak {
+        Some(_) => "speak".to_string(),
+        None => format!(
+            "{} | {}",
+            app.mode.name(),
+            match app.controller {
+                Controller::Qp => "QP",
+                c => c.name(),
+            }
+        ),
+    };
     let mut spans = vec![
         Span::styled(
-            format!(
-                " {} | {} | {} ",
-                app.mode.name(),
-                match app.controller {
-                    Controller::Qp => "QP",
-                    c => c.name(),
-                },
-                state
-            ),
+            format!(" {what} | {state} "),
             Style::new().fg(Color::Black).bg(Color::Cyan),
         ),
         Span::raw(if app.perturbed { " jaw −5 N " } else { "" }),
@@ -49,6 +52,9 @@ pub fn render(f: &mut Frame, area: Rect, app: &App) {
                 PromptKind::Formants => format!(
                     " formant target F1,F2[,F3] Hz or vowel: {buf}▏ (Enter sets, Esc cancels) "
                 ),
+                PromptKind::Utterance => {
+                    format!(" utterance (a i u e o k g t d): {buf}▏ (Enter says it, Esc cancels) ")
+                }
             },
             Style::new().fg(Color::Black).bg(Color::Yellow),
         ));
@@ -61,6 +67,21 @@ pub fn render(f: &mut Frame, area: Rect, app: &App) {
             Style::new().fg(Color::White).bg(Color::Red),
         ));
     }
-    spans.push(Span::raw(HINTS));
+    if let Some(w) = wav_written(app) {
+        spans.push(Span::styled(
+            format!(" wrote {w} "),
+            Style::new().fg(Color::Black).bg(Color::Green),
+        ));
+    }
+    spans.push(Span::raw(if app.speak.is_some() {
+        SPEAK_HINTS
+    } else {
+        HINTS
+    }));
     f.render_widget(Paragraph::new(Line::from(spans)), area);
+}
+
+/// The WAV speak mode last wrote, if any.
+fn wav_written(app: &App) -> Option<&str> {
+    app.speak.as_ref()?.frame.as_ref()?.wav.as_deref()
 }
