@@ -110,6 +110,8 @@ pub struct SpeechFrame {
     pub epg: EpgFrame,
     /// The area function, glottis → lips: `[distance from glottis cm, area cm²]` per section.
     pub area: Vec<[f64; 2]>,
+    /// The narrowest section above the larynx: its place, area and distance from the glottis.
+    pub narrowest: Option<crate::acoustics::area3d::places::Constriction>,
     /// The finished utterance's report (segments, synthesis), once every step is taken.
     pub report: Option<Box<SpeakReport>>,
     /// Samples of the finished utterance's sound.

@@ -5,6 +5,7 @@ use crate::tui_controllers::{script, write};
 use crate::tui_render::{app, screen};
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 use glossa::acoustics::area3d::epg::Frame as EpgFrame;
+use glossa::acoustics::area3d::places::{Constriction, Place};
 use glossa::tui::app::PromptKind;
 use glossa::tui::speak::EXAMPLES;
 use glossa::tui::view;
@@ -89,6 +90,12 @@ fn frame() -> SpeechFrame {
         area: (0..40)
             .map(|i| [0.25 + 0.5 * i as f64, if i == 30 { 0.05 } else { 3.0 }])
             .collect(),
+        narrowest: Some(Constriction {
+            place: Place::Alveolar,
+            min_area_cm2: 0.05,
+            at_cm: 15.25,
+            closed_cm: 0.0,
+        }),
         report: None,
         samples: 0,
         wav: None,
@@ -117,7 +124,7 @@ fn tui_speak_panels_draw_the_epg_the_area_function_and_the_time() {
         "t 0.120 / 0.350 s   step 24/70",
         "phoneme /t/ (0.110–0.154 s)",
         "EPG (Reading, 62) — 3 in contact",
-        "area function, min 0.05 cm² at 15.2 cm",
+        "area, min 0.05 cm² alveolar, 15.2 cm",
         "glottis → lips",
         "speak | paused",
         "w write WAV",

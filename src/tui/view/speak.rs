@@ -147,18 +147,23 @@ fn render_area(f: &mut Frame, area: Rect, s: Option<&SpeechFrame>) {
         f.render_widget(Block::bordered().title(" area function "), area);
         return;
     };
-    let (amin, at) = s.area.iter().fold((f64::INFINITY, 0.0), |m, p| {
-        if p[1] < m.0 {
-            (p[1], p[0])
-        } else {
-            m
-        }
-    });
+    let title = match &s.narrowest {
+        Some(c) => format!(
+            " area, min {:.2} cm² {}, {:.1} cm ",
+            c.min_area_cm2,
+            serde_json::to_value(c.place)
+                .ok()
+                .and_then(|v| v.as_str().map(str::to_string))
+                .unwrap_or_default(),
+            c.at_cm
+        ),
+        None => " area function ".to_string(),
+    };
     let amax = s.area.iter().map(|p| p[1]).fold(AREA_SCALE_CM2, f64::max);
     let width = area.width.saturating_sub(2).max(1) as usize;
     let bars = area_columns(&s.area, width);
     let block = Block::bordered()
-        .title(format!(" area function, min {amin:.2} cm² at {at:.1} cm "))
+        .title(title)
         .title_bottom(format!(" glottis → lips, 0–{amax:.1} cm² "));
     let data: Vec<u64> = bars.iter().map(|a| (a * 100.0).round() as u64).collect();
     let spark = Sparkline::default()

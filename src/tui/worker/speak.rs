@@ -136,6 +136,7 @@ fn frame_of(run: &Execution, label: &str, rate: f64) -> SpeechFrame {
         activations: *run.activations(),
         epg: s.epg.clone(),
         area: s.area.profile_cm(),
+        narrowest: crate::acoustics::area3d::places::narrowest(&s.constrictions),
         report: None,
         samples: 0,
         wav: None,
