@@ -83,8 +83,9 @@ pub struct ReachArgs {
     /// holds its tube.
     #[arg(long, requires = "auditory")]
     pub lips: Option<String>,
-    /// With --formants or --wav: the vowel-space samples the target generator learns from
-    /// (default runs/demo/vowel-space, built on first use).
+    /// With --formants or --wav: a vowel-space sample folder for the target generator to
+    /// learn from instead of the shipped table (data/vowel-space/table.csv), built there with
+    /// seed 1 if it holds none. Without the shipped table, runs/demo/vowel-space is built.
     #[arg(long, value_name = "DIR", requires = "auditory")]
     pub vowel_space: Option<PathBuf>,
     /// A measured tract to reach (articulatory inversion): `length_cm,area_cm2` rows from the

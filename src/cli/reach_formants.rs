@@ -95,6 +95,7 @@ fn request(args: &ReachArgs, spec: &str) -> Result<Request> {
     };
     options.feedback.reach.enabled = parse_muscles(&args.muscles)?;
     options.feedback.reach.max_iterations = args.max_iterations.min(120);
+    options.correction_iterations = options.correction_iterations.min(args.max_iterations);
     Ok(Request {
         target,
         options,

@@ -12,6 +12,7 @@ use crate::acoustics::vowel_plane::{
     convex_hull, coverage, density, reference_sets, Coverage, MeanSet, Pt,
 };
 use crate::control::vowel_space::{sample_posture, Sample, LIPS_PER_POSTURE};
+use crate::control::vowel_table::{parse_table, shipped_table_path, to_table, TableSettings};
 use crate::error::{GlossaError, Result};
 use crate::posture::fits::Workers;
 use crate::system::build::{ContactPair, EffectOptions};
@@ -33,6 +34,7 @@ const SAMPLES_FILE: &str = "samples.csv";
 /// Examples:
 ///   glossa vowel-space
 ///   glossa vowel-space --n 4000 --seed 2 --jobs 2 --out runs/vs4k --json
+///   glossa vowel-space --n 2000 --seed 1 --table data/vowel-space/table.csv
 #[derive(Debug, Args)]
 pub struct VowelSpaceArgs {
     /// Postures to sample (corpus sampler, solved from rest with contact).
@@ -53,6 +55,10 @@ pub struct VowelSpaceArgs {
     /// Print one JSON object.
     #[arg(long)]
     pub json: bool,
+    /// Also write the samples as the compact table `glossa reach --formants` ships with
+    /// (data/vowel-space/table.csv; data/vowel-space/README.md).
+    #[arg(long, value_name = "FILE.csv")]
+    pub table: Option<PathBuf>,
     /// Stop after writing this many chunks, as an interruption would (for resume tests).
     #[arg(long, hide = true)]
     pub stop_after_chunks: Option<usize>,
@@ -185,9 +191,16 @@ fn chunk_len(n: u64, c: u64) -> u64 {
     CHUNK.min(n - c * CHUNK)
 }
 
-/// The target generator's table: the samples in `dir` (default [`DEFAULT_TABLE_DIR`]), built
-/// with the defaults (seed 1) on first use.
+/// The target generator's table: with `dir`, the samples there (built with the defaults, seed
+/// 1, if absent); else the shipped table ([`shipped_table_path`]); else the samples in
+/// [`DEFAULT_TABLE_DIR`], built on first use.
 pub fn default_samples(dir: Option<&Path>) -> Result<Vec<Sample>> {
+    if dir.is_none() {
+        if let Some(path) = shipped_table_path() {
+            let text = std::fs::read_to_string(&path).map_err(io(&path))?;
+            return Ok(parse_table(&text, &path.display().to_string())?.1);
+        }
+    }
     let dir = dir.map_or_else(|| PathBuf::from(DEFAULT_TABLE_DIR), Path::to_path_buf);
     if let Some(s) = read_chunk(&dir.join(SAMPLES_FILE)) {
         return Ok(s);
@@ -205,6 +218,19 @@ pub fn default_samples(dir: Option<&Path>) -> Result<Vec<Sample>> {
     let jobs = std::thread::available_parallelism().map_or(1, |n| n.get());
     build(&dir, &meta, jobs, None)?
         .ok_or_else(|| GlossaError::Invalid("table build stopped".into()))
+}
+
+/// With `--table`: the samples as the compact table.
+fn write_table(path: &Path, samples: &[Sample], meta: &Meta) -> Result<()> {
+    let settings = TableSettings {
+        seed: meta.seed,
+        n: meta.n,
+        lips_per_posture: meta.lips_per_posture,
+    };
+    if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
+        std::fs::create_dir_all(parent).map_err(io(parent))?;
+    }
+    write_atomic(path, &to_table(samples, &settings))
 }
 
 /// The report of a finished sample set (hull, coverage, SVG written to `svg`).
@@ -359,6 +385,9 @@ fn run_report(args: &VowelSpaceArgs) -> Result<VowelSpaceReport> {
             wall_ms: t0.elapsed().as_secs_f64() * 1e3,
         });
     };
+    if let Some(path) = &args.table {
+        write_table(path, &samples, &meta)?;
+    }
     let mut rep = report(
         &samples,
         &meta,

@@ -14,7 +14,8 @@
 //!    Gauss–Newton step (`qp::box_qp`) within a trust region and the table's range moves the
 //!    target from the reached posture; the feedback loop reaches it, warm-started, to a
 //!    threshold below the size of the move (else a small correction would already count as
-//!    reached and change nothing).
+//!    reached and change nothing), within a smaller cap than the first reach's (the candidate
+//!    is judged by its sound, not by how close it came to its posture target).
 //! 4. The new state is accepted only if the error fell; otherwise the state is restored and the
 //!    trust region halved. Stop: every given formant within the tolerance, or the trust region
 //!    below its floor (no move improves), or the iteration cap.
@@ -54,6 +55,14 @@ pub struct AuditoryOptions {
     pub feedback: FeedbackOptions,
     /// Hold the lip tube at this one instead of fitting it (`--lips VOWEL`).
     pub fixed_lips: Option<LipTube>,
+    /// Cap on the feedback iterations of one correction's reach (the first reach has
+    /// `feedback`'s): a correction is a small move from a reached posture, and the loop judges
+    /// it by its sound, so a reach that has not arrived within the cap is heard as it is.
+    pub correction_iterations: usize,
+    /// Step halvings (each with 18 probe solves) of one correction's reach: past two, a
+    /// correction's reach spent hundreds of solves on the last hundredths of a cm that the
+    /// formants did not need.
+    pub correction_halvings: usize,
 }
 
 impl Default for AuditoryOptions {
@@ -67,6 +76,8 @@ impl Default for AuditoryOptions {
             min_threshold: 0.005,
             trust: 0.5,
             min_trust: 0.03,
+            correction_iterations: 30,
+            correction_halvings: 2,
             feedback,
             fixed_lips: None,
         }
@@ -110,6 +121,8 @@ pub struct AuditoryStep {
     /// Eq. 4.5 distance of the reached posture from that target (cm).
     pub distance_cm: f64,
     pub accepted: bool,
+    /// Static solves of this iteration's somatosensory reach.
+    pub solves: usize,
 }
 
 /// The result of a formant reach.
@@ -315,7 +328,7 @@ impl AuditoryLoop {
         let (a, history, solves) = first_reach(sim, rest_q, plan, &tp, opts)?;
         let fit = opts.fixed_lips.is_none();
         let cur = state_at(sim, ext, plan.pm, target, a, lips0, fit)?;
-        let steps = vec![step(0, guess.coords, &cur, &tp, true)];
+        let steps = vec![step(0, guess.coords, &cur, &tp, true, solves)];
         let jac_c = plan.generator.sensitivity(&params(&cur.coords, &cur.lips));
         let mut l = AuditoryLoop {
             target: target.clone(),
@@ -376,6 +389,8 @@ impl AuditoryLoop {
         let mut fb = opts.feedback.clone();
         fb.reach.threshold =
             (0.5 * tp.distance(&self.cur.posture)).clamp(opts.min_threshold, opts.threshold);
+        fb.reach.max_iterations = opts.correction_iterations;
+        fb.max_halvings = opts.correction_halvings;
         let r = feedback::reach(sim, plan.pm, &tp, &self.cur.a, &fb)?;
         self.solves += r.solves;
         self.history.extend(r.history.into_iter().skip(1));
@@ -396,8 +411,14 @@ impl AuditoryLoop {
             &self.target,
         );
         let accepted = cand.cost < self.cur.cost;
-        self.steps
-            .push(step(self.iterations, coords, &cand, &tp, accepted));
+        self.steps.push(step(
+            self.iterations,
+            coords,
+            &cand,
+            &tp,
+            accepted,
+            r.solves,
+        ));
         if accepted {
             self.cur = cand;
             self.target_coords = coords;
@@ -515,6 +536,7 @@ fn step(
     s: &State,
     tp: &Posture,
     accepted: bool,
+    solves: usize,
 ) -> AuditoryStep {
     AuditoryStep {
         iteration,
@@ -525,6 +547,7 @@ fn step(
         cost: s.cost,
         distance_cm: s.posture.distance(tp),
         accepted,
+        solves,
     }
 }
 

@@ -23,6 +23,7 @@ pub mod target_generator;
 pub mod targets;
 pub mod tract;
 pub mod vowel_space;
+pub mod vowel_table;
 
 /// Why a controller stopped. Every run ends with one of these (never an endless loop).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]

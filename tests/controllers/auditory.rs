@@ -313,3 +313,73 @@ fn bad_wav_is_one_line_and_exit_2() {
         assert!(err.contains(says), "{path}: {err}");
     }
 }
+
+/// The shipped table (data/vowel-space/table.csv) is what the model makes now: a few of its
+/// postures, re-solved from their corpus patterns, give the stored posture to its rounding
+/// (0.5e-3 cm) and F1–F4 to the whole Hz (0.5 Hz) plus 0.05 % — so a change of the physics or
+/// the acoustics that moves the vowel space fails here (regenerate: data/vowel-space/README.md).
+#[test]
+fn the_shipped_table_agrees_with_the_model() {
+    use glossa::control::vowel_table::{parse_table, shipped_table_path};
+    let path = shipped_table_path().expect("data/vowel-space/table.csv");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let (settings, samples) = parse_table(&text, &path.display().to_string()).unwrap();
+    assert_eq!(
+        (settings.seed, settings.n, settings.lips_per_posture),
+        (1, 2000, 4)
+    );
+    assert!(samples.iter().filter(|s| s.usable()).count() >= 7900);
+    let mut sim = reach_simulator([true; N_UNITS], None).unwrap();
+    let ext = Extractor::new(&sim.model);
+    for index in [1, 777, 1999] {
+        let stored: Vec<&Sample> = samples.iter().filter(|s| s.index == index).collect();
+        let fresh = sample_posture(
+            &mut sim,
+            &ext,
+            settings.seed,
+            index,
+            settings.lips_per_posture,
+        );
+        assert_eq!(stored.len(), fresh.len(), "posture {index}");
+        for (s, f) in stored.iter().zip(&fresh) {
+            assert_eq!((s.variant, s.lips), (f.variant, f.lips));
+            let dp = s
+                .posture
+                .iter()
+                .zip(&f.posture)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max);
+            assert!(dp <= 0.5e-3 + 1e-9, "posture {index}: {dp} cm");
+            for (a, b) in s.formants_hz.iter().zip(&f.formants_hz) {
+                assert!(
+                    (a - b).abs() <= 0.5 + 5e-4 * b,
+                    "posture {index}: {a} vs {b} Hz"
+                );
+            }
+        }
+    }
+}
+
+/// A first formant reach in an empty folder reads the shipped table: it succeeds and builds no
+/// vowel space (runs/demo/vowel-space stays absent).
+#[test]
+fn a_first_reach_in_a_fresh_folder_builds_no_vowel_space() {
+    control_model();
+    let dir = tmp("fresh-folder-reach");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_glossa"))
+        .current_dir(&dir)
+        .args(["reach", "--formants", "620,1243", "--json", "--model"])
+        .arg(tmp("control-model-n1200.json"))
+        .output()
+        .unwrap();
+    let j = crate::common::json_ok(&out);
+    assert_eq!(j["formants_hz"].as_array().unwrap().len(), 4);
+    assert!(!dir.join("runs/demo/vowel-space").exists());
+    assert!(
+        !String::from_utf8_lossy(&out.stderr).contains("building the formant-target table"),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
