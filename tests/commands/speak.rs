@@ -159,7 +159,11 @@ fn velar_closure_is_sealed_and_quiet() {
 /// middles, at 3 syllables/s.
 #[test]
 fn formant_transitions_point_the_right_way() {
-    for (text, check) in [("a t a", "alveolar"), ("a k a", "velar"), ("i k i", "velar")] {
+    for (text, check) in [
+        ("a t a", "alveolar"),
+        ("a k a", "velar"),
+        ("i k i", "velar"),
+    ] {
         let u = say(text, 3.0, 0.005);
         let seg = &u.report.segments;
         let c = seg[1].closure.as_ref().expect("a closure");
