@@ -22,6 +22,9 @@ pub struct Simulator {
     pub stepping: StepOptions,
     /// Current configuration.
     pub q: Vec<f64>,
+    /// Controllers keep the configuration of each accepted candidate in their history
+    /// ([`crate::control::Iterate::state`]), so a recording shows the path without re-solving it.
+    keep_states: bool,
 }
 
 /// Plain-data picture of the state for views (TUI, recordings, JSON).
@@ -49,7 +52,19 @@ impl Simulator {
             newton: NewtonOptions::default(),
             stepping: StepOptions::default(),
             q,
+            keep_states: false,
         }
+    }
+
+    /// Whether controllers keep the configuration of every accepted candidate (off by default:
+    /// a history then holds postures only).
+    pub fn keep_states(&mut self, on: bool) {
+        self.keep_states = on;
+    }
+
+    /// See [`Simulator::keep_states`].
+    pub fn keeps_states(&self) -> bool {
+        self.keep_states
     }
 
     pub fn rest_q(&self) -> Vec<f64> {

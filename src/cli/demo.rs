@@ -89,6 +89,8 @@ pub fn run(args: &DemoArgs) -> Result<()> {
     let mut sim = reach::reach_simulator([true; N_UNITS], None)?;
     let zero = [0.0; N_UNITS];
     let mut rec = args.rec.open(&sim)?;
+    // A recording reads the controller's accepted states instead of solving them again.
+    sim.keep_states(rec.is_some());
     for (k, v) in VOWELS.iter().copied().enumerate() {
         let target = load_target(v)?;
         sim.q = sim.rest_q();

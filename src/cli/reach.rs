@@ -383,6 +383,8 @@ pub fn run(args: &ReachArgs) -> Result<()> {
     let zero = [0.0; N_UNITS];
     crate::control::settle(&mut sim, &zero, &zero)?;
     let mut rec = args.rec.open(&sim)?;
+    // A recording reads the controller's accepted states instead of solving them again.
+    sim.keep_states(rec.is_some());
     let rest_q = sim.q.clone();
     pm.check_rest(&sim.posture(), 1e-3).or_else(|e| {
         if req.force.is_some() {
@@ -530,6 +532,7 @@ fn feedforward_only(
             posture: p,
             distance_cm: d,
             accepted: true,
+            state: None,
         }],
     }
 }

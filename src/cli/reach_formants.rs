@@ -187,6 +187,7 @@ fn record(
                 posture: crate::posture::Posture(rep.posture_cm),
                 distance_cm: s.distance_cm,
                 accepted: true,
+                state: None,
             })
             .collect();
         let lips = (rep.lips_mode != "auto").then_some(rep.lips_mode.as_str());

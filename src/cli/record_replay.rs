@@ -2,11 +2,13 @@
 //! recorded, and the entities those commands add beside the frames (the command line's side of
 //! recordings, re-exported by `crate::record` as `record::replay`).
 //!
-//! Controllers keep a history of (activations, posture) per candidate but not the 3D state; a
-//! recording of a reach re-settles the accepted candidates in order (one warm-started static
-//! solve each, the path the controller actually took), so the viewer shows the whole tongue at
-//! every controller iteration. Rejected candidates are not re-simulated: they never became the
-//! state (they stay in `--history-csv`).
+//! Controllers keep a history of (activations, posture) per candidate, and on a simulator that
+//! keeps states (`Simulator::keep_states`, set by the commands that record) the configuration of
+//! each accepted one: a recording of a reach reads those, so the viewer shows the whole tongue at
+//! every controller iteration without solving anything again. A history without states (the
+//! auditory loop's corrections) is re-settled in order, one warm-started static solve each, the
+//! path the controller took. Rejected candidates are not recorded: they never became the state
+//! (they stay in `--history-csv`).
 use crate::control::{settle, Iterate};
 use crate::error::Result;
 use crate::muscle::units::N_UNITS;
@@ -48,9 +50,13 @@ pub fn replay_reach(
     n += 1;
     for it in history.iter().filter(|h| h.iteration > 0 && h.accepted) {
         let t0 = Instant::now();
-        let r = settle(sim, &a, &it.activations);
-        if r.is_err() {
-            break; // the controller solved it once; a second failure ends the replay, not the run
+        match &it.state {
+            Some(q) => sim.q.copy_from_slice(q),
+            None => {
+                if settle(sim, &a, &it.activations).is_err() {
+                    break; // the controller solved it once; a second failure ends the replay
+                }
+            }
         }
         a = it.activations;
         frame(sim, &a, it.iteration, t0.elapsed().as_secs_f64() * 1e3);

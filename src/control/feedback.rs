@@ -160,6 +160,7 @@ pub fn reach(
         posture: p,
         distance_cm: d,
         accepted: true,
+        state: None,
     }];
     let (mut iterations, mut solves) = (0usize, 0usize);
     // Step scale: halved when n failures in a row; kept once refined (we are near the target).

@@ -102,6 +102,7 @@ pub fn reach(
             posture: p,
             distance_cm: d,
             accepted: true,
+            state: None,
         }],
     };
     if d > threshold {

@@ -60,6 +60,11 @@ pub struct Iterate {
     /// Eq. 4.5 distance to the target, cm.
     pub distance_cm: f64,
     pub accepted: bool,
+    /// The configuration q it came to rest in, for an accepted candidate of a simulator that
+    /// keeps states ([`crate::sim::Simulator::keep_states`]); a recording reads it instead of
+    /// solving again.
+    #[serde(skip)]
+    pub state: Option<std::sync::Arc<Vec<f64>>>,
 }
 
 /// Result of a reach: the best pattern found, its posture and distance, and the history.
@@ -123,6 +128,7 @@ pub fn try_candidate(
         posture: pn,
         distance_cm: if dn.is_finite() { dn } else { -1.0 },
         accepted,
+        state: (accepted && sim.keeps_states()).then(|| std::sync::Arc::new(sim.q.clone())),
     });
     if !accepted {
         sim.q = q_prev;

@@ -93,6 +93,7 @@ pub fn reach(
         posture: p,
         distance_cm: d,
         accepted: true,
+        state: None,
     }];
     let (mut iterations, mut solves) = (0usize, 0usize);
     let mut trust = opts.trust;

@@ -36,6 +36,8 @@ fn feedback_reaches_a_reachable_target_monotonically() {
     let pm = model();
     let target = held_out_posture("GGp=0.3,SG=0.1,JO=0.15,Tm=0.2,MH=0.1,Vp=0.1");
     let mut sim = at_rest([true; N_UNITS]);
+    let rest_q = sim.q.clone();
+    sim.keep_states(true);
     let d0 = sim.posture().distance(&target);
     let r = feedback::reach(
         &mut sim,
@@ -61,6 +63,34 @@ fn feedback_reaches_a_reachable_target_monotonically() {
     assert!(r.activations.iter().all(|a| (0.0..=1.0).contains(a)));
     // The posture reported is the simulator's.
     assert!(sim.posture().distance(&r.posture) < 1e-9);
+    // Every accepted candidate kept its configuration (what a recording shows), the last one
+    // the simulator's, and settling the accepted path again from rest lands on each of them.
+    let kept: Vec<_> = r
+        .history
+        .iter()
+        .filter(|h| h.iteration > 0 && h.accepted)
+        .collect();
+    assert!(!kept.is_empty() && kept.iter().all(|h| h.state.is_some()));
+    assert_eq!(kept.last().unwrap().state.as_deref(), Some(&sim.q));
+    let mut again = at_rest([true; N_UNITS]);
+    again.q = rest_q;
+    let mut a = [0.0; N_UNITS];
+    for h in &kept {
+        settle(&mut again, &a, &h.activations).unwrap();
+        a = h.activations;
+        let q = h.state.as_deref().unwrap();
+        let dq = again
+            .q
+            .iter()
+            .zip(q)
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0, f64::max);
+        assert!(dq < 1e-9, "iteration {}: {dq:e}", h.iteration);
+    }
+    assert!(r
+        .history
+        .iter()
+        .all(|h| !h.accepted || h.iteration == 0 || h.state.is_some()));
 }
 
 #[test]
@@ -95,6 +125,8 @@ fn unreachable_target_ends_cleanly_with_best_distance() {
         .map(|h| h.distance_cm)
         .fold(f64::INFINITY, f64::min);
     assert_eq!(best, r.distance_cm, "the result is the best D seen");
+    // A simulator that does not keep states keeps none.
+    assert!(r.history.iter().all(|h| h.state.is_none()));
 }
 
 #[test]
