@@ -1,6 +1,7 @@
 //! One physical effect = one component behind this trait (after ArtiSynth's `ForceEffector`):
 //! declare the blocks it touches once, then add its forces, energy and stiffness at a state.
 //! A scene builds only the effects it names; an effect not in the list costs nothing.
+#![warn(missing_docs)]
 use crate::muscle::units::N_UNITS;
 use crate::system::assembly::{Assembly, PatternBuilder};
 use nalgebra::Vector3;
@@ -20,10 +21,17 @@ pub struct EvalCtx<'a> {
 /// Why an evaluation could not be completed (the solver cuts its step and retries).
 #[derive(Debug, Clone)]
 pub enum EvalError {
-    /// An element's Jacobian determinant reached ≤ 0 (element index, smallest det F).
-    Inverted { element: usize, det: f64 },
+    /// An element's Jacobian determinant reached ≤ 0.
+    Inverted {
+        /// Index of the element.
+        element: usize,
+        /// det F at its first inverted quadrature point (≤ 0).
+        det: f64,
+    },
 }
 
+/// One physical effect (tissue, muscle unit, contact, joint, gravity, …): it declares the
+/// stiffness blocks it writes once, then adds forces, energy and stiffness at each state.
 pub trait Effect: Send {
     /// A short name for statistics (e.g. "tissue", "muscle GGp", "gravity").
     fn name(&self) -> String;

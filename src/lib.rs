@@ -18,6 +18,7 @@ pub mod muscle;
 pub mod posture;
 pub mod record;
 pub mod reproduce;
+pub mod rng;
 pub mod scene;
 pub mod sim;
 pub mod solve;

@@ -1,5 +1,6 @@
 //! `Model`: rest geometry and parameters of one speaker at one mesh level (immutable). Built from
 //! a speaker file by the mesher; everything downstream (systems, solvers, posture) reads it.
+#![warn(missing_docs)]
 use crate::body::forces::gravity;
 use crate::error::GlossaError;
 use crate::error::Result;
@@ -14,6 +15,7 @@ use crate::system::points::{DofLayout, Hinge, PointKind, Points};
 use nalgebra::Vector3;
 use std::sync::Arc;
 
+/// Density of bone (jaw, hyoid), kg/m³ (thesis §2.5).
 pub const BONE_DENSITY: f64 = 2000.0;
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -107,7 +109,9 @@ impl PointBuilder {
 /// (`speaker::import::model`, module doc).
 #[derive(Debug, Clone, Copy)]
 pub struct BonePlacement {
+    /// Shift of the speaker's jaw points (cm, x and y).
     pub d_jaw_cm: [f64; 2],
+    /// Shift of the speaker's hyoid points (cm, x and y).
     pub d_hyoid_cm: [f64; 2],
 }
 
@@ -189,30 +193,44 @@ pub(crate) struct TongueParts {
     pub bones: BonePoints,
 }
 
+/// One speaker's model at one mesh level: tongue mesh, points and DOF layout, muscle fibres,
+/// bodies and walls at rest (SI units).
 pub struct Model {
+    /// The speaker it was built from (cm, as in the file).
     pub speaker: Speaker,
+    /// Mesh refinement level, 1..=4 (level 1: 240 elements; each level halves the spacing).
     pub level: u32,
     /// The tongue's hexahedral mesh at rest (metres).
     pub mesh: HexMesh,
     /// The structured lattice when the mesh came from the mesher (None for imported meshes).
     pub lattice: Option<TongueMesh>,
+    /// Rest data of each hexahedral element (material gradients, quadrature weights).
     pub elements: Arc<Vec<Hex8Ref>>,
+    /// All points (mesh nodes first, then body points): rest positions, kinds, masses, DOF layout.
     pub points: Points,
+    /// Number of mesh nodes (the first `n_nodes` points).
     pub n_nodes: usize,
     /// Fibres of each control unit (empty where the speaker defines none).
     pub units: Vec<Vec<Fibre>>,
     /// Point indices of the 12 posture points (11 tongue, then the lower incisor).
     pub posture_points: [usize; 12],
+    /// Point carrying the jaw's mass, at its centre of mass.
     pub jaw_com: usize,
+    /// Point carrying the hyoid's mass.
     pub hyoid_com: usize,
+    /// Mass of the mandible, kg.
     pub jaw_mass: f64,
+    /// Mass of the hyoid, kg.
     pub hyoid_mass: f64,
     /// Extra rotational inertia of the mandible about its centre of mass (kg m²).
     pub jaw_extra_inertia: f64,
     /// Closing torque that balances the jaw's weight at θ = 0 (N m).
     pub hinge_preload: f64,
+    /// The rigid vocal-tract wall (roof, pharynx, larynx) swept laterally, for drawing.
     pub wall: TriSurface,
+    /// The mandible's outline swept laterally, for drawing.
     pub jaw_surface: TriSurface,
+    /// Volume of the tongue at rest, m³.
     pub tongue_volume: f64,
 }
 
@@ -314,10 +332,13 @@ impl Model {
         }
     }
 
+    /// The default speaker's model at mesh level `level`.
     pub fn default_model(level: u32) -> Result<Model> {
         Model::build(Speaker::default_speaker(), level)
     }
 
+    /// Meshes `speaker` at `level` and assembles its points, fibres, bodies and walls; errors on
+    /// an inverted rest element or an invalid muscle.
     pub fn build(speaker: Speaker, level: u32) -> Result<Model> {
         let tongue = TongueMesh::build(&speaker.tongue, level)?;
         let n_nodes = tongue.mesh.n_nodes();

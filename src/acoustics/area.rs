@@ -19,6 +19,7 @@ pub struct Section {
 /// and finite, every area ≥ the floor and finite (enforced by [`AreaFunction::new`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct AreaFunction {
+    /// Sections glottis → lips.
     pub sections: Vec<Section>,
 }
 

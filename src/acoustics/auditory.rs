@@ -20,10 +20,12 @@ const MISSING: f64 = 1.0;
 /// F1, F2 and optionally F3 to reach, Hz, strictly increasing, each in [`RANGE_HZ`].
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct FormantTarget {
+    /// The target formants, Hz, F1 first.
     pub hz: Vec<f64>,
 }
 
 impl FormantTarget {
+    /// Checks the target: 2 or 3 finite formants, strictly increasing, each in [`RANGE_HZ`].
     pub fn new(hz: Vec<f64>) -> Result<FormantTarget> {
         let bad = |m: String| Err(GlossaError::Invalid(format!("--formants: {m}")));
         if !(2..=3).contains(&hz.len()) {

@@ -40,8 +40,11 @@ fn time_ms(reps: usize, mut f: impl FnMut()) -> serde_json::Value {
 /// bench tract and a uniform one, at one output rate: median wall time of 5 runs.
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct SynthBench {
+    /// Output sample rate, Hz.
     pub sample_rate: u32,
+    /// Sections of the waveguide line.
     pub sections: usize,
+    /// Median wall time of one synthesised second, ms.
     pub wall_ms_median: f64,
     /// Synthesised seconds per wall second.
     pub realtime_factor: f64,

@@ -17,7 +17,9 @@ pub const FORMANT_GRID: usize = 512;
 /// One resonance: centre frequency and −3 dB bandwidth, Hz.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct Formant {
+    /// Centre frequency, Hz.
     pub freq_hz: f64,
+    /// −3 dB bandwidth, Hz.
     pub bandwidth_hz: f64,
 }
 

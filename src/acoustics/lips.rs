@@ -11,13 +11,16 @@ pub const LIPS_TOML: &str = include_str!("../../data/lips.toml");
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LipTube {
+    /// Cross-sectional area, cm².
     pub area_cm2: f64,
+    /// Length, cm.
     pub length_cm: f64,
 }
 
 /// Lip tubes keyed by vowel name (`a i u e o`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct LipTable {
+    /// The tubes by vowel name.
     pub vowels: BTreeMap<String, LipTube>,
 }
 

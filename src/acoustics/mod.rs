@@ -3,6 +3,7 @@
 //!
 //! SI units inside (m, m², s, Pa, m³/s); centimetres only at the edges (CSV, CLI, JSON).
 //! Pipeline: [`AreaFunction`] → [`transfer_function`] → [`formants`] / [`synthesize`] → [`wav`].
+#![warn(missing_docs)]
 pub mod area;
 pub mod area3d;
 pub mod area_csv;

@@ -42,9 +42,13 @@ pub const COEFFICIENT_BLOCK: usize = 16;
 /// glottal source's voicing amplitude (0 silent … 1 modal) and F0 there.
 #[derive(Debug, Clone)]
 pub struct TractFrame {
+    /// Time of the frame, s.
     pub t_s: f64,
+    /// The area function at that time, glottis → lips.
     pub area: AreaFunction,
+    /// Voicing amplitude, 0 (silent) … 1 (modal).
     pub voicing: f64,
+    /// Fundamental frequency F0, Hz.
     pub f0_hz: f64,
 }
 
@@ -52,7 +56,9 @@ pub struct TractFrame {
 /// constriction) from `t_s` on, decaying with [`BURST_TAU_S`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Burst {
+    /// Onset time, s.
     pub t_s: f64,
+    /// Where the noise is injected: distance from the glottis along the tract, m.
     pub at_m: f64,
 }
 
@@ -70,7 +76,9 @@ pub enum Source {
 pub struct TdOptions {
     /// Output rate, Hz (16 000 or 44 100 in the CLI; 8 000–192 000 accepted).
     pub sample_rate: u32,
+    /// Which losses (walls, viscous, thermal) and radiation the line includes.
     pub losses: TractOptions,
+    /// What drives the line.
     pub source: Source,
     /// Period-to-period jitter of the glottal source, fraction of the period (uniform ±).
     pub jitter: f64,
@@ -93,11 +101,15 @@ impl Default for TdOptions {
 /// What a synthesis produced: the radiated pressure at 1 m (Pa, not normalised) and the line.
 #[derive(Debug, Clone)]
 pub struct TdOutput {
+    /// Radiated pressure at 1 m, Pa, at `sample_rate`.
     pub samples: Vec<f64>,
+    /// Output sample rate, Hz.
     pub sample_rate: u32,
-    /// Sections of the line and their length (cm): the line's length is their product.
+    /// Sections of the line (its length is `sections` × `section_cm`).
     pub sections: usize,
+    /// Length of each section, cm.
     pub section_cm: f64,
+    /// Rate the line ran at, Hz: the smallest multiple of `sample_rate` ≥ [`MIN_INTERNAL_RATE`].
     pub internal_rate: u32,
 }
 

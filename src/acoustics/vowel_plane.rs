@@ -14,9 +14,13 @@ pub const MEANS_TOML: &str = include_str!("../../data/vowels/means.toml");
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Mean {
+    /// Vowel label as published (IPA or the study's own).
     pub label: String,
+    /// Mean F1, Hz.
     pub f1: f64,
+    /// Mean F2, Hz.
     pub f2: f64,
+    /// Mean F3, Hz.
     pub f3: f64,
 }
 
@@ -24,8 +28,11 @@ pub struct Mean {
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MeanSet {
+    /// Short name of the set, as given on the command line.
     pub name: String,
+    /// The publication the means come from.
     pub source: String,
+    /// The vowel means.
     pub vowels: Vec<Mean>,
 }
 
@@ -131,6 +138,7 @@ pub fn inside_convex(hull: &[Pt], p: Pt) -> bool {
 /// How much of a reference set the reachable hull covers.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Coverage {
+    /// Name of the reference set.
     pub set: String,
     /// Area of (the set's hull ∩ the reachable hull) / area of the set's hull, %.
     pub coverage_pct: f64,

@@ -12,9 +12,13 @@
 /// One vowel's observed mean formants, Hz.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct VowelMean {
+    /// Vowel name (`a i u e o`).
     pub vowel: &'static str,
+    /// Mean F1, Hz.
     pub f1: f64,
+    /// Mean F2, Hz.
     pub f2: f64,
+    /// Mean F3, Hz.
     pub f3: f64,
 }
 

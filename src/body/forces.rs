@@ -11,7 +11,9 @@ pub fn gravity() -> Vector3<f64> {
 /// Gravity m g on every point with mass (tissue nodes, the jaw's and hyoid's centres of mass).
 /// Constant forces add no stiffness, except through the hinge map (handled by the assembler).
 pub struct GravityEffect {
+    /// Gravitational acceleration, m/s² (normally [`gravity`]).
     pub g: Vector3<f64>,
+    /// (point, mass in kg) of every point with mass.
     pub masses: Vec<(usize, f64)>,
 }
 
@@ -33,9 +35,13 @@ impl Effect for GravityEffect {
 /// A constant force on one point, on from `t_on` (s) — e.g. the thesis's 5 N downward pull on
 /// the jaw (§5.4). In static solves it is on when `t_on` ≤ the solve's time.
 pub struct PointForceEffect {
+    /// Name shown in the effect's name (`force LABEL`).
     pub label: String,
+    /// The point the force acts on.
     pub point: usize,
+    /// The force, N.
     pub force: Vector3<f64>,
+    /// Time from which the force acts, s.
     pub t_on: f64,
 }
 

@@ -3,7 +3,9 @@
 use crate::effect::{Effect, EvalCtx, EvalError};
 use crate::system::assembly::{Assembly, PatternBuilder};
 
+/// Linear springs holding the hyoid's three translations at its rest place.
 pub struct HyoidSuspensionEffect {
+    /// Index of the hyoid's first translation DOF (x; y and z follow).
     pub dof: usize,
     /// Spring stiffness per axis (x, y, z), N/m.
     pub stiffness: [f64; 3],
@@ -11,6 +13,7 @@ pub struct HyoidSuspensionEffect {
 }
 
 impl HyoidSuspensionEffect {
+    /// The suspension on DOFs `dof..dof + 3` with `stiffness` N/m per axis.
     pub fn new(dof: usize, stiffness: [f64; 3]) -> Self {
         HyoidSuspensionEffect {
             dof,

@@ -5,19 +5,24 @@
 use crate::effect::{Effect, EvalCtx, EvalError};
 use crate::system::assembly::{Assembly, PatternBuilder};
 
+/// The jaw's hinge joint on its one DOF θ (rad, + opens): passive stiffness about rest, the
+/// weight-holding preload and the teeth stop.
 pub struct JawHingeEffect {
+    /// Index of θ among the system's DOFs.
     pub dof: usize,
     /// Rotational stiffness, N·m/rad.
     pub stiffness: f64,
     /// Constant closing torque balancing the jaw's weight at θ = 0, N·m (sign: +θ opens).
     pub preload: f64,
-    /// Teeth contact angle (rad) and its stiffness (N·m/rad), active only for θ < θ_min.
+    /// Teeth contact angle θ_min (rad); the stop acts only for θ < θ_min.
     pub theta_min: f64,
+    /// Stiffness of the teeth stop, N·m/rad.
     pub stop_stiffness: f64,
     slot: usize,
 }
 
 impl JawHingeEffect {
+    /// The joint on DOF `dof`; stiffnesses N·m/rad, preload N·m, `theta_min` rad.
     pub fn new(
         dof: usize,
         stiffness: f64,

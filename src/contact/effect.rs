@@ -12,12 +12,16 @@ use nalgebra::{Matrix3, Vector3};
 /// What the surface is attached to.
 #[derive(Debug, Clone, Copy)]
 pub enum Carrier {
+    /// The skull: the surface does not move.
     Fixed,
-    /// On the jaw: hinge, the index of θ, and a point on the jaw (with a nonzero hinge tangent)
-    /// through which the node–θ stiffness coupling is assembled.
+    /// On the jaw: the surface turns with θ and the jaw receives the reaction torque.
     Jaw {
+        /// The jaw's hinge.
         hinge: Hinge,
+        /// Index of θ among the system's DOFs.
         dof: usize,
+        /// A point on the jaw (with a nonzero hinge tangent) through which the node–θ
+        /// stiffness coupling is assembled.
         anchor: usize,
     },
 }
@@ -51,10 +55,15 @@ impl SoftRegion {
     }
 }
 
+/// The one-sided penalty contact of a set of tongue surface nodes against one rigid surface.
 pub struct ContactEffect {
+    /// Name of the surface (e.g. `palate`), shown in the effect's name.
     pub label: String,
+    /// The tongue surface nodes that may touch it.
     pub nodes: Vec<usize>,
+    /// The rigid solid, in its carrier's rest frame.
     pub surface: ContactSurface,
+    /// What the surface is attached to.
     pub carrier: Carrier,
     /// Penalty stiffness per node (N/m).
     pub stiffness: f64,
@@ -65,14 +74,17 @@ pub struct ContactEffect {
     jaw_slot: usize,
     /// Node–surface distance queries made (after the bounding-box rejection).
     pub queries: u64,
-    /// From the last evaluation: nodes in contact, deepest penetration (m), total force on the
-    /// tongue (N).
+    /// Nodes in contact at the last evaluation.
     pub active: usize,
+    /// Deepest penetration at the last evaluation, m.
     pub max_penetration: f64,
+    /// Total contact force on the tongue at the last evaluation, N.
     pub total_force: Vector3<f64>,
 }
 
 impl ContactEffect {
+    /// Contact of `nodes` with `surface` on `carrier`, penalty `stiffness` N/m per node, no soft
+    /// stretch.
     pub fn new(
         label: &str,
         nodes: Vec<usize>,

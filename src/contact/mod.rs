@@ -1,4 +1,5 @@
 //! Contact between the tongue and the rigid walls: surfaces and the unilateral penalty effect.
+#![warn(missing_docs)]
 pub mod effect;
 pub mod surface;
 

@@ -4,6 +4,7 @@
 //! only through its surface, the penetration — and so the contact force — never jumps.
 use nalgebra::{Matrix3, Vector2, Vector3};
 
+/// A rigid wall as a solid: a closed midsagittal polygon swept laterally, optionally vaulted.
 #[derive(Debug, Clone)]
 pub struct ContactSurface {
     /// Closed polygon in the body's rest frame (m); the last point connects to the first.
@@ -19,12 +20,16 @@ pub struct ContactSurface {
 /// Signed distance (negative = penetrating), its gradient and Hessian at a point.
 #[derive(Debug, Clone, Copy)]
 pub struct Hit {
+    /// Signed distance, m (negative inside the solid).
     pub d: f64,
+    /// Gradient of `d` with respect to the point.
     pub grad: Vector3<f64>,
+    /// Hessian of `d` with respect to the point, 1/m.
     pub hess: Matrix3<f64>,
 }
 
 impl ContactSurface {
+    /// The solid of the closed polygon `pts` (m) with vault `vault` (m) at `half_width` (m).
     pub fn new(pts: Vec<Vector2<f64>>, half_width: f64, vault: f64) -> ContactSurface {
         let mut lo = Vector2::repeat(f64::INFINITY);
         let mut hi = Vector2::repeat(f64::NEG_INFINITY);

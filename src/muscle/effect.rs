@@ -9,23 +9,28 @@ use nalgebra::{Matrix3, Vector3};
 /// A point of a fibre: a weighted combination of system points (weights sum to 1).
 #[derive(Debug, Clone)]
 pub struct FibrePoint {
+    /// (system point, weight) pairs.
     pub terms: Vec<(usize, f64)>,
 }
 
 impl FibrePoint {
+    /// The system point `p` itself.
     pub fn at(p: usize) -> Self {
         FibrePoint {
             terms: vec![(p, 1.0)],
         }
     }
+    /// Position (m) given the positions `x` of all system points.
     #[inline]
     pub fn position(&self, x: &[Vector3<f64>]) -> Vector3<f64> {
         self.terms.iter().map(|&(p, w)| x[p] * w).sum()
     }
 }
 
+/// One fibre: a chain of points, each consecutive pair a Hill segment (Eq. 2.8).
 #[derive(Debug, Clone)]
 pub struct Fibre {
+    /// The fibre's points, in order.
     pub points: Vec<FibrePoint>,
     /// F_max carried by this fibre (N).
     pub fmax: f64,
@@ -45,15 +50,22 @@ struct Segment {
 /// Read-out of one segment after an evaluation.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct SegmentState {
+    /// Strain ε = (l − l0)/l0.
     pub strain: f64,
+    /// Tension, N.
     pub tension: f64,
 }
 
+/// One control unit (thesis §2.3.4) as one effect: all its fibres' Hill segments.
 pub struct MuscleUnitEffect {
+    /// Index of the unit in [`super::units::UNIT_NAMES`].
     pub unit: usize,
+    /// The unit's name (e.g. `GGp`).
     pub name: String,
+    /// The unit's fibres.
     pub fibres: Vec<Fibre>,
     segments: Vec<Segment>,
+    /// Strain and tension of each segment at the last evaluation.
     pub state: Vec<SegmentState>,
     /// The active force–length law (Eq. 2.7 and how it is read).
     law: HillLaw,
@@ -105,9 +117,11 @@ impl MuscleUnitEffect {
         self
     }
 
+    /// Number of Hill segments over all fibres.
     pub fn n_segments(&self) -> usize {
         self.segments.len()
     }
+    /// Sum of the fibres' F_max, N.
     pub fn total_fmax(&self) -> f64 {
         self.fibres.iter().map(|f| f.fmax).sum()
     }

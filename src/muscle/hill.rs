@@ -9,10 +9,15 @@
 //! [`HillLaw`] holds the two readings this model offers beside the thesis's: F_max as the peak
 //! force ([`ActiveScale`]) and the shortening limb continued ([`ShorteningLimb`]).
 
+/// Lower end of Eq. 2.7's range of strain ε (shortening).
 pub const EPS_MIN: f64 = -0.185;
+/// Upper end of Eq. 2.7's range of strain ε (lengthening).
 pub const EPS_MAX: f64 = 0.49;
+/// Width in strain of the linear tapers that make the cut-offs of σ_act continuous.
 pub const TAPER: f64 = 0.02;
+/// The plateau of σ_pas (Eq. 2.9, fraction of F_max).
 pub const PASSIVE_MAX: f64 = 0.015;
+/// Strain at which σ_pas reaches [`PASSIVE_MAX`] (l = 1.25 l0).
 pub const PASSIVE_STRAIN: f64 = 0.25;
 /// The largest value of the Eq. 2.7 polynomial on its range (at ε ≈ 0.0886).
 pub const SIGMA_PEAK: f64 = 0.174_260_01;
@@ -81,9 +86,9 @@ pub const EPS_ZERO: f64 = -0.271_727_525_973_633;
 pub struct HillLaw {
     /// Factor on Eq. 2.7.
     pub gain: f64,
-    /// Lower end of the active range and the width of its taper (0: none, the polynomial is 0
-    /// at the end already).
+    /// Lower end of the active range (strain).
     pub eps_min: f64,
+    /// Width of the taper at `eps_min` (0: none, the polynomial is 0 at the end already).
     pub taper_min: f64,
 }
 
@@ -94,6 +99,7 @@ impl Default for HillLaw {
 }
 
 impl HillLaw {
+    /// The law of one reading of F_max and one shortening limb.
     pub fn new(scale: ActiveScale, limb: ShorteningLimb) -> HillLaw {
         let (eps_min, taper_min) = match limb {
             ShorteningLimb::Extended => (EPS_ZERO, 0.0),

@@ -1,6 +1,8 @@
 //! The 18 control units of the thesis (§2.3.4, Fig. 2.8), in the thesis's order.
+/// Number of control units.
 pub const N_UNITS: usize = 18;
 
+/// Names of the control units, in the order of every activation vector.
 pub const UNIT_NAMES: [&str; N_UNITS] = [
     "GGa", "GGm", "GGp", "HG", "SG", "SLa", "SLp", "IL", "Va", "Vm", "Vp", "Ta", "Tm", "Tp", "GH",
     "MH", "JO", "JC",

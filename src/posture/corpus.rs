@@ -33,35 +33,8 @@ pub const ANTAGONISTS: [(&str, &str); 9] = [
 /// Above this both members of an antagonist pair count as "strongly" active.
 pub const STRONG: f64 = 0.05;
 
-/// SplitMix64 (Steele, Lea & Flood 2014): 64-bit state, passes BigCrush, a dozen lines — enough
-/// for sampling patterns, and it keeps the file format independent of a crate's versioning.
-#[derive(Debug, Clone)]
-pub struct SplitMix64(pub u64);
-
-impl SplitMix64 {
-    /// The stream of record `index` under `seed` (two mixing rounds decorrelate neighbours).
-    pub fn for_record(seed: u64, index: u64) -> Self {
-        let mut a = SplitMix64(seed);
-        let s = a.next_u64() ^ index.wrapping_mul(0xD1B5_4A32_D192_ED03);
-        let mut b = SplitMix64(s);
-        SplitMix64(b.next_u64())
-    }
-    pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    /// Uniform in [0, 1) with 53 random bits.
-    pub fn f64(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
-    }
-    /// Uniform integer in 0..n.
-    pub fn below(&mut self, n: usize) -> usize {
-        (((self.next_u64() >> 11) as u128 * n as u128) >> 53) as usize
-    }
-}
+/// The library's generator, kept at this path for the corpus's callers.
+pub use crate::rng::SplitMix64;
 
 fn pair_indices() -> [(usize, usize); 9] {
     ANTAGONISTS.map(|(a, b)| (unit_index(a).unwrap(), unit_index(b).unwrap()))
@@ -125,6 +98,7 @@ pub enum Status {
 }
 
 impl Status {
+    /// Name in the CSV (`ok`, `ramp`, `failed`).
     pub fn as_str(self) -> &'static str {
         match self {
             Status::Ok => "ok",
@@ -132,6 +106,7 @@ impl Status {
             Status::Failed => "failed",
         }
     }
+    /// The status named `s` (see [`Status::as_str`]).
     pub fn parse(s: &str) -> Option<Status> {
         match s {
             "ok" => Some(Status::Ok),
@@ -140,19 +115,26 @@ impl Status {
             _ => None,
         }
     }
+    /// Whether the record reached equilibrium (`ok` or `ramp`).
     pub fn converged(self) -> bool {
         self != Status::Failed
     }
 }
 
+/// One corpus record: an activation pattern and the static equilibrium it reached.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Record {
+    /// Index in the corpus (the pattern depends only on seed and index).
     pub index: u64,
+    /// Activation of each unit, in [`UNIT_NAMES`] order.
     pub act: [f64; N_UNITS],
     /// Posture in the thesis's PCA order (TX1..TX11, JX, TY1..TY11, JY), cm.
     pub pos: [f64; 24],
+    /// Jaw angle θ at equilibrium, degrees (+ opens).
     pub jaw_deg: f64,
+    /// How the solve ended.
     pub status: Status,
+    /// Newton iterations spent, over every attempt.
     pub iterations: usize,
     /// Largest generalized force at the recorded configuration (N or N·m); −1 if not evaluable.
     pub residual: f64,
@@ -318,6 +300,7 @@ impl Record {
         })
     }
 
+    /// The record's posture (from its PCA-order vector).
     pub fn posture(&self) -> Posture {
         crate::posture::pca::from_pca_vector(&self.pos)
     }
@@ -326,11 +309,17 @@ impl Record {
 /// `DIR/meta.json`: what the corpus was computed with; resume and merge refuse a mismatch.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct CorpusMeta {
+    /// File format tag, [`CORPUS_FORMAT`].
     pub format: String,
+    /// Format version (1).
     pub version: u32,
+    /// Name of the speaker.
     pub speaker: String,
+    /// Mesh level of the model.
     pub level: u32,
+    /// Tissue material law (e.g. `neo-hookean`).
     pub material: String,
+    /// Seed of the activation patterns.
     pub seed: u64,
     /// Records 0..n of the full corpus.
     pub n: u64,
@@ -340,8 +329,11 @@ pub struct CorpusMeta {
     pub checkpoint: u64,
 }
 
+/// Format tag of a corpus's `meta.json`.
 pub const CORPUS_FORMAT: &str = "glossa-corpus";
+/// The records' file in a corpus directory.
 pub const CORPUS_FILE: &str = "corpus.csv";
+/// The metadata file in a corpus directory.
 pub const META_FILE: &str = "meta.json";
 
 impl CorpusMeta {
@@ -349,6 +341,7 @@ impl CorpusMeta {
     pub fn indices(&self) -> impl Iterator<Item = u64> {
         (self.shard[0]..self.n).step_by(self.shard[1] as usize)
     }
+    /// Number of records this directory holds (the length of [`CorpusMeta::indices`]).
     pub fn count(&self) -> u64 {
         if self.shard[0] >= self.n {
             0
@@ -356,6 +349,7 @@ impl CorpusMeta {
             (self.n - self.shard[0]).div_ceil(self.shard[1])
         }
     }
+    /// Reads and checks `DIR/meta.json` (format and version).
     pub fn read(dir: &std::path::Path) -> Result<CorpusMeta> {
         let p = dir.join(META_FILE);
         let s =

@@ -18,8 +18,11 @@ pub const SWEEP_STEPS: usize = 20;
 /// Fitted coefficients of Eq. 4.4 for one unit.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct UnitFit {
+    /// The unit's name.
     pub unit: String,
+    /// Coefficient x of Eq. 4.4 (PCA units, cm).
     pub x: f64,
+    /// Coefficient y of Eq. 4.4 (per unit of activation).
     pub y: f64,
     /// Root-mean-square residual of the fit (PCA units, cm).
     pub rms: f64,
@@ -126,6 +129,7 @@ pub struct Workers {
 }
 
 impl Workers {
+    /// `jobs` workers, each with its own simulator of the default model at `level`.
     pub fn new(level: u32, jobs: usize) -> Result<Workers> {
         Workers::with_options(level, jobs, &EffectOptions::default())
     }

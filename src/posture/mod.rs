@@ -1,5 +1,6 @@
 //! The articulatory posture (thesis §3.5, Fig. 3.6): 11 midsagittal tongue points from tip to
 //! root and the lower incisor — 24 numbers in cm — and the distance D of Eq. 4.5.
+#![warn(missing_docs)]
 use nalgebra::Vector3;
 
 pub mod corpus;
@@ -8,8 +9,10 @@ pub mod model_file;
 pub mod pca;
 pub mod workspace;
 
+/// Points of a posture: 11 tongue points tip → root, then the lower incisor.
 pub const N_POINTS: usize = 12;
 
+/// A posture: (x, y) of each of the [`N_POINTS`] points, cm, midsagittal (thesis Fig. 3.6).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Posture(pub [[f64; 2]; N_POINTS]);
 
@@ -37,6 +40,7 @@ impl Posture {
             .map(|(a, b)| ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt())
             .fold(0.0, f64::max)
     }
+    /// The 24 coordinates interleaved (x1, y1, x2, y2, …), cm.
     pub fn to_vec(&self) -> Vec<f64> {
         self.0.iter().flat_map(|p| p.iter().copied()).collect()
     }

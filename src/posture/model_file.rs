@@ -15,7 +15,9 @@ use crate::posture::workspace::{muscle_functions_at, RefWorkspace};
 use crate::posture::Posture;
 use std::path::Path;
 
+/// Format tag of a posture-model file.
 pub const MODEL_FORMAT: &str = "glossa-posture-model";
+/// Version written by this glossa.
 pub const MODEL_VERSION: u32 = 2;
 /// Oldest version this glossa still reads (version 1: no `mapping`).
 pub const MODEL_VERSION_MIN: u32 = 1;
@@ -25,33 +27,49 @@ pub const K: usize = 6;
 /// What a model was computed for.
 #[derive(Debug, Clone, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct Tag {
+    /// Name of the speaker.
     pub speaker: String,
+    /// Mesh level of the model.
     pub level: u32,
+    /// Tissue material law (e.g. `neo-hookean`).
     pub material: String,
 }
 
 /// Where the model came from (informative; not checked on load).
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Provenance {
+    /// Seed of the corpus the PCA was computed from.
     pub corpus_seed: u64,
+    /// Records in that corpus.
     pub corpus_records: u64,
+    /// Converged postures that entered the PCA.
     pub postures_used: u64,
+    /// Reconstruction error of the corpus's postures from the first [`K`] components, cm.
     pub reconstruction_error_cm: ErrorStats,
 }
 
+/// The posture model (thesis ch. 4): PCA basis, muscle-function fits, reference workspaces and
+/// the learned mappings, as one JSON file.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PostureModel {
+    /// Format tag, [`MODEL_FORMAT`].
     pub format: String,
+    /// Format version.
     pub version: u32,
+    /// What the model was computed for; loading checks it against the expected tag.
     pub tag: Tag,
+    /// Where it came from.
     pub provenance: Provenance,
     /// Full 24-component basis (the first `K` span the controllers' space).
     pub pca: Pca,
     /// Rest equilibrium (zero activation, gravity) — posture and its PCA coordinates, the ML
     /// origin of the fits. Lets a consumer check that the engine still matches the file.
     pub rest_posture: Posture,
+    /// PCA coordinates of the rest posture (first [`K`]).
     pub rest_coords: [f64; K],
+    /// Eq. 4.4 fits, one per unit.
     pub fits: Vec<UnitFit>,
+    /// Reference workspaces (Eq. 4.9).
     pub workspaces: Vec<RefWorkspace>,
     /// The learned mappings (absent from version-1 files: empty).
     #[serde(default)]
@@ -78,6 +96,7 @@ pub struct AdaptedMapping {
     pub condition: String,
     /// Feedback-loop (activation, posture) pairs it was fine-tuned on, in total.
     pub pairs: u64,
+    /// The fine-tuned network.
     pub network: Network,
 }
 

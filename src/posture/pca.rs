@@ -8,6 +8,7 @@ use crate::error::{GlossaError, Result};
 use crate::posture::{Posture, N_POINTS};
 use nalgebra::{DMatrix, SymmetricEigen};
 
+/// Length of a posture vector: x then y of each point (thesis order).
 pub const DIM: usize = 2 * N_POINTS;
 
 /// Posture → thesis-ordered 24-vector (cm).
@@ -26,6 +27,7 @@ pub fn from_pca_vector(v: &[f64; DIM]) -> Posture {
     Posture(std::array::from_fn(|i| [v[i], v[i + N_POINTS]]))
 }
 
+/// Principal components of a set of posture vectors (thesis §4.1.2).
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Pca {
     /// Mean posture vector (cm).
@@ -134,10 +136,14 @@ impl Pca {
     }
 }
 
+/// Summary of a set of distances.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ErrorStats {
+    /// Mean.
     pub mean: f64,
+    /// Sample standard deviation (n − 1).
     pub sd: f64,
+    /// Largest value.
     pub max: f64,
 }
 

@@ -24,9 +24,12 @@ pub const REFERENCES: [(&str, &str); 8] = [
     ("jaw-closed", "JC=0.5"),
 ];
 
+/// A reference workspace (Eq. 4.9): a PCA centre and the muscle-function vectors there.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct RefWorkspace {
+    /// Name of the pattern (e.g. `retracted`).
     pub name: String,
+    /// The activation pattern, in unit order.
     pub activation: [f64; N_UNITS],
     /// PCA centre of the workspace (6-D coordinates of the pattern's equilibrium).
     pub origin: [f64; 6],

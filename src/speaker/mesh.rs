@@ -6,14 +6,18 @@ use nalgebra::Vector3;
 /// it, i.e. local coordinates (ξ,η,ζ) = (−−−),(+−−),(++−),(−+−),(−−+),(+−+),(+++),(−++).
 #[derive(Debug, Clone, Default)]
 pub struct HexMesh {
+    /// Node positions, m.
     pub nodes: Vec<Vector3<f64>>,
+    /// The hexahedra as 8 node indices each, in the order above.
     pub hexes: Vec<[usize; 8]>,
 }
 
 impl HexMesh {
+    /// Number of nodes.
     pub fn n_nodes(&self) -> usize {
         self.nodes.len()
     }
+    /// Number of hexahedra.
     pub fn n_elements(&self) -> usize {
         self.hexes.len()
     }
@@ -63,6 +67,8 @@ impl HexMesh {
 /// A rigid triangle surface (vocal-tract wall, bone outlines, palate), metres.
 #[derive(Debug, Clone, Default)]
 pub struct TriSurface {
+    /// Vertex positions, m.
     pub vertices: Vec<Vector3<f64>>,
+    /// Triangles as vertex-index triples.
     pub triangles: Vec<[usize; 3]>,
 }

@@ -10,14 +10,20 @@ use super::mesh::HexMesh;
 use crate::error::{GlossaError, Result};
 use nalgebra::{Vector2, Vector3};
 
+/// One centimetre in metres (the speaker file's unit).
 pub const CM: f64 = 0.01;
 
+/// The mesher's structured tongue: a hex mesh on an (s, r, w) lattice (fan position, depth,
+/// lateral), with node (i, j, k) at index `(i·nr + j)·nw + k`.
 #[derive(Debug, Clone)]
 pub struct TongueMesh {
+    /// The hex mesh at rest, m.
     pub mesh: HexMesh,
-    /// Nodes along s, r, w.
+    /// Nodes along s (fan position).
     pub ns: usize,
+    /// Nodes along r (depth).
     pub nr: usize,
+    /// Nodes along w (lateral).
     pub nw: usize,
     /// Whether the lateral order was reversed to keep element volumes positive.
     pub flipped: bool,
@@ -30,6 +36,7 @@ pub struct ArcCurve {
 }
 
 impl ArcCurve {
+    /// The curve through `ctrl` (cm).
     pub fn new(ctrl: &[[f64; 2]]) -> ArcCurve {
         let c: Vec<Vector2<f64>> = ctrl.iter().map(|p| Vector2::new(p[0], p[1])).collect();
         let n = c.len();
@@ -60,6 +67,7 @@ impl ArcCurve {
         }
         ArcCurve { pts, cum }
     }
+    /// Arc length of the curve (cm).
     pub fn length(&self) -> f64 {
         *self.cum.last().unwrap()
     }
@@ -87,6 +95,7 @@ pub struct TongueMap<'a> {
 }
 
 impl<'a> TongueMap<'a> {
+    /// The map of one tongue spec.
     pub fn new(spec: &'a TongueSpec) -> Self {
         TongueMap {
             spec,
@@ -100,6 +109,8 @@ impl<'a> TongueMap<'a> {
         let t = x - i as f64;
         hw[i] * (1.0 - t) + hw[i + 1] * t
     }
+    /// Rest position (cm) of the tongue point at fan position `s` (tip 0 → root 1), depth `r`
+    /// (origin 0 → surface 1) and lateral fraction `w` (−1 … 1).
     pub fn position_cm(&self, s: f64, r: f64, w: f64) -> Vector3<f64> {
         let o = Vector2::new(self.spec.attachment[0], self.spec.attachment[1]);
         let c = self.surface.at(s);
@@ -119,6 +130,7 @@ impl<'a> TongueMap<'a> {
 }
 
 impl TongueMesh {
+    /// Index of lattice node (i, j, k) along s, r, w.
     pub fn node(&self, i: usize, j: usize, k: usize) -> usize {
         (i * self.nr + j) * self.nw + k
     }

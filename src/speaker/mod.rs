@@ -1,4 +1,5 @@
 //! Speakers: anatomy files, the mesher, importers of foreign meshes.
+#![warn(missing_docs)]
 pub mod anatomy;
 pub mod import;
 pub mod mesh;

@@ -20,8 +20,9 @@ pub const NEAR_INVERTED: f64 = 0.2;
 /// Quality of one element.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ElementQuality {
-    /// det J at the 8 corners (node order) and at the 8 Gauss points ((±1/√3)³, corner order).
+    /// det J at the 8 corners (node order).
     pub corner_det: [f64; 8],
+    /// det J at the 8 Gauss points ((±1/√3)³, corner order).
     pub gauss_det: [f64; 8],
     /// min over corners of det J / (|∂x/∂ξ| |∂x/∂η| |∂x/∂ζ|) = det of the three unit edge vectors
     /// leaving the corner: 1 for a box, ≤ 0 for an inverted corner.
@@ -76,18 +77,24 @@ pub fn hex_nodes(mesh: &HexMesh, e: usize) -> [Vector3<f64>; 8] {
 /// Counts of elements per scaled-Jacobian bin: `edges[i] ≤ s < edges[i+1]` (last bin closed).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Histogram {
+    /// Bin edges (scaled Jacobian), increasing.
     pub edges: Vec<f64>,
+    /// Number of elements in each bin.
     pub counts: Vec<usize>,
 }
 
 /// Mesh-wide summary.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct QualityReport {
+    /// Number of elements.
     pub n_elements: usize,
     /// Sum of element volumes (m³).
     pub volume_m3: f64,
+    /// Smallest element volume, m³.
     pub min_element_volume_m3: f64,
+    /// Largest element volume, m³.
     pub max_element_volume_m3: f64,
+    /// Smallest scaled Jacobian over the mesh.
     pub min_scaled_jacobian: f64,
     /// Element with the smallest scaled Jacobian.
     pub worst_element: usize,
@@ -95,6 +102,7 @@ pub struct QualityReport {
     pub degenerate: Vec<usize>,
     /// Elements not degenerate but with scaled Jacobian below `threshold`.
     pub near_inverted: Vec<usize>,
+    /// The near-inversion threshold used ([`NEAR_INVERTED`] by default).
     pub threshold: f64,
     /// Scaled Jacobian histogram: one bin below 0, then ten bins of 0.1 up to 1.
     pub histogram: Histogram,

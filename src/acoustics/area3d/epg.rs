@@ -33,8 +33,11 @@ pub const PNS_DROP_CM: f64 = 0.35;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Zone {
+    /// Rows 1–2.
     Alveolar,
+    /// Rows 3–5.
     Palatal,
+    /// Rows 6–8.
     Velar,
 }
 
@@ -52,14 +55,18 @@ impl Zone {
 /// One electrode: row and column (1-based, as on a palatogram) and its position (m).
 #[derive(Debug, Clone, Copy)]
 pub struct Electrode {
+    /// Row, 1 (front) to 8 (back).
     pub row: usize,
+    /// Column, 1 to 8 (row 1 uses 2–7).
     pub column: usize,
+    /// Position on the palate (m).
     pub at: Vector3<f64>,
 }
 
 /// The 62 electrodes placed on a speaker's palate.
 #[derive(Debug, Clone)]
 pub struct Palate {
+    /// Electrodes row by row, front first.
     pub electrodes: Vec<Electrode>,
 }
 

@@ -1,6 +1,7 @@
 //! 2D helpers for the area function: line–segment crossings in the midsagittal plane.
 use nalgebra::Vector2;
 
+/// A point or vector in the midsagittal plane (m).
 pub type P2 = Vector2<f64>;
 
 /// z-component of the 2D cross product.

@@ -14,11 +14,14 @@ const PASSES: usize = 10;
 /// A polyline with cumulative arc length.
 #[derive(Debug, Clone)]
 pub struct Midline {
+    /// Points glottis → incisors (m).
     pub points: Vec<P2>,
+    /// Cumulative arc length at each point (m), from 0.
     pub s: Vec<f64>,
 }
 
 impl Midline {
+    /// The polyline through `points` with its arc lengths.
     pub fn from_points(points: Vec<P2>) -> Midline {
         let mut s = Vec::with_capacity(points.len());
         let mut acc = 0.0;
@@ -31,6 +34,7 @@ impl Midline {
         Midline { points, s }
     }
 
+    /// Total arc length (m).
     pub fn length(&self) -> f64 {
         *self.s.last().unwrap_or(&0.0)
     }

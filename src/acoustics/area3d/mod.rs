@@ -34,17 +34,22 @@ pub const N_PLANES: usize = 76;
 /// One grid plane and its cross-section.
 #[derive(Debug, Clone, Copy)]
 pub struct GridPlane {
+    /// The plane through the midline.
     pub plane: Plane,
     /// Arc length of the plane's centre from the glottis (m).
     pub s: f64,
+    /// The airway's cross-section in the plane.
     pub section: CrossSection,
 }
 
 /// The extracted tract: midline, planes, and equal section lengths.
 #[derive(Debug, Clone)]
 pub struct TractAreas {
+    /// The midline glottis → incisors.
     pub midline: Midline,
+    /// Grid planes glottis first, one per section.
     pub planes: Vec<GridPlane>,
+    /// Length of every section along the midline (m).
     pub section_length: f64,
 }
 
@@ -93,11 +98,14 @@ impl TractAreas {
 /// Extraction state that depends only on the mesh topology (built once per model).
 #[derive(Debug, Clone)]
 pub struct Extractor {
+    /// The tongue's boundary triangles.
     pub surface: TongueSurface,
+    /// Number of grid planes (sections).
     pub n_planes: usize,
 }
 
 impl Extractor {
+    /// For a model's tongue mesh, [`N_PLANES`] planes.
     pub fn new(model: &Model) -> Extractor {
         Extractor::from_mesh(&model.mesh)
     }

@@ -16,10 +16,15 @@ use crate::speaker::anatomy::Speaker;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Place {
+    /// Epilarynx and laryngopharynx, below the top of the anterior laryngeal wall.
     Larynx,
+    /// Facing the posterior pharyngeal wall.
     Pharynx,
+    /// Under the velum, behind the posterior nasal spine.
     Velar,
+    /// Under the hard palate.
     Palatal,
+    /// Under the alveolar ridge (in front of EPG rows 2–3).
     Alveolar,
 }
 
@@ -33,6 +38,7 @@ impl Place {
         Place::Alveolar,
     ];
 
+    /// Lower-case name, as in JSON and on the command line.
     pub fn name(self) -> &'static str {
         match self {
             Place::Larynx => "larynx",
@@ -43,6 +49,7 @@ impl Place {
         }
     }
 
+    /// The place named `s` (see [`Place::name`]).
     pub fn parse(s: &str) -> Option<Place> {
         Place::ALL.into_iter().find(|p| p.name() == s)
     }
@@ -60,6 +67,7 @@ pub struct Landmarks {
 }
 
 impl Landmarks {
+    /// The speaker's landmarks (from its EPG palate and laryngeal wall).
     pub fn new(sp: &Speaker) -> Landmarks {
         let palate = Palate::new(sp);
         let row_x = |r: usize| {
@@ -101,6 +109,7 @@ impl Landmarks {
 /// The narrowest section at one place.
 #[derive(Debug, Clone, Copy, serde::Serialize)]
 pub struct Constriction {
+    /// The place.
     pub place: Place,
     /// Smallest area there (cm², not floored).
     pub min_area_cm2: f64,

@@ -18,20 +18,26 @@ use super::walls::Walls;
 /// direction `n` = `t` rotated +90°, toward the upper/posterior wall.
 #[derive(Debug, Clone, Copy)]
 pub struct Plane {
+    /// Centre of the plane on the midline (m).
     pub o: P2,
+    /// Unit normal: the midline tangent.
     pub t: P2,
+    /// Unit in-plane direction toward the upper/posterior wall.
     pub n: P2,
 }
 
 /// One cross-section's numbers (m, m²).
 #[derive(Debug, Clone, Copy)]
 pub struct CrossSection {
+    /// Airway area (m²).
     pub area: f64,
+    /// Lateral half-width of the airway at the plane (m).
     pub half_width: f64,
     /// The plane meets the upper wall under the (vaulted) oral roof, not the pharynx.
     pub oral: bool,
-    /// v of the upper wall and of the air's lower end on the midsagittal line.
+    /// v of the upper wall on the midsagittal line (m).
     pub wall_v: f64,
+    /// v of the air's lower end on the midsagittal line (m).
     pub floor_v: f64,
     /// The plane's line found no upper wall (area 0).
     pub missed: bool,
@@ -75,8 +81,8 @@ enum Shape {
 /// One upper-wall segment `a → b` against the plane's line `o + v·n`, the crossing's terms
 /// that do not depend on z: shifted by `g·u` (a fixed direction for the segment, a size `g` for
 /// the z) the segment is crossed at s = (cs − g·ps)/den along it and v = (cv − g·pv)/den on the
-/// line (the cross products of [`line_segment`] are linear in the shift). A chord tested each
-/// segment's crossing anew at each z: ≈ 0.6 of its ≈ 590 instructions.
+/// line (the cross products of [`line_segment`] are linear in the shift), so a chord need not
+/// recompute each segment's crossing at each z, which was most of a chord's cost.
 #[derive(Debug, Clone, Copy)]
 struct Piece {
     shape: Shape,
@@ -335,7 +341,7 @@ pub fn cross_section(
     }
     zs.sort_unstable_by(f64::total_cmp);
     // A sweep over z: each interval's chords test only the segments whose z-range overlaps it
-    // (a chord tested every segment of the cut: 5 of an extraction's 8 M instructions).
+    // (testing every segment of the cut for every chord dominated an extraction's cost).
     order.clear();
     order.extend(
         segs.iter()

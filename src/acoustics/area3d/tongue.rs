@@ -10,17 +10,21 @@ use nalgebra::Vector3;
 /// crossing parity, not by winding.
 #[derive(Debug, Clone)]
 pub struct TongueSurface {
+    /// Triangles as node-index triples.
     pub triangles: Vec<[usize; 3]>,
 }
 
 /// A cut segment in plane coordinates: (v, z) pairs of both ends.
 #[derive(Debug, Clone, Copy)]
 pub struct Seg {
+    /// (v, z) of one end (m).
     pub a: [f64; 2],
+    /// (v, z) of the other end (m).
     pub b: [f64; 2],
 }
 
 impl TongueSurface {
+    /// The boundary quads of `mesh`, each split in two.
     pub fn new(mesh: &HexMesh) -> TongueSurface {
         let quads = mesh.boundary_quads();
         let triangles = quads
@@ -48,8 +52,8 @@ impl TongueSurface {
 }
 
 /// The signed distances are taken once per point, not once per triangle corner (each point is
-/// a corner of about six): the triangle loop then only compares signs (a cut by a plane cost
-/// ≈ 58 instructions per triangle, most of an extraction's plane cuts; ≈ 1 in 16 is cut).
+/// a corner of about six): the triangle loop then only compares signs, which matters because
+/// only about one triangle in sixteen is cut by a given plane.
 fn cut(
     tris: &[[usize; 3]],
     x: &[Vector3<f64>],

@@ -15,18 +15,22 @@ pub struct Walls {
     pub half_width: Vec<f64>,
     /// Per segment of `upper`: the palatal vault applies (y falls by depth·(z/scale)²).
     pub vaulted: Vec<bool>,
+    /// Depth of the palatal vault at `vault_scale` (m).
     pub vault_depth: f64,
+    /// Lateral distance over which the vault reaches `vault_depth` (m).
     pub vault_scale: f64,
     /// Per segment of `upper`: the posterior pharyngeal wall is rounded laterally (it comes
     /// forward by `round_depth` at the lateral wall, an elliptic arc; see [`PHARYNX_ROUND_CM`]).
     pub rounded: Vec<bool>,
+    /// How far the rounded pharyngeal wall comes forward at the lateral wall (m).
     pub round_depth: f64,
     /// Floor polylines (closed polygons repeat their first point).
     pub floors: Vec<Vec<P2>>,
     /// Guide rays (origin, unit direction toward the upper wall) for the midline, in order.
     pub guides: Vec<(P2, P2)>,
-    /// Midline end points: glottis and the mouth end (between the incisors).
+    /// Midline start: the glottis.
     pub start: P2,
+    /// Midline end: the mouth end, between the incisors.
     pub end: P2,
     /// Deepest extent of air below the upper wall where no floor is found (m).
     pub max_depth: f64,

@@ -11,22 +11,29 @@ use std::collections::HashMap;
 /// A parameter value: APDL numbers are doubles, CHAR values are quoted strings.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Value {
+    /// A number.
     Num(f64),
+    /// A quoted string.
     Str(String),
 }
 
 /// A `*DIM` array: up to three 1-based dimensions, sparse values with the line that set them.
 #[derive(Debug, Clone, Default)]
 pub struct Array {
+    /// The declared dimensions (1 for unused ones).
     pub dims: [usize; 3],
+    /// Assigned values by 1-based index, each with the line that set it.
     pub values: HashMap<[usize; 3], (Value, usize)>,
 }
 
 /// What a macro defines.
 #[derive(Debug, Clone, Default)]
 pub struct Macro {
+    /// The macro's file name, for error messages.
     pub file: String,
+    /// Scalar parameters by lower-case name.
     pub scalars: HashMap<String, Value>,
+    /// `*DIM` arrays by lower-case name.
     pub arrays: HashMap<String, Array>,
     /// Element components (`CM,name,ELEM`) in definition order: name and sorted element numbers.
     pub components: Vec<(String, Vec<usize>)>,

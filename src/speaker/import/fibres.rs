@@ -19,7 +19,9 @@ pub const CONTROL_UNITS: [&str; 18] = [
 /// One fibre as the macro states it: file node ids, with the line of each `FIBER` assignment.
 #[derive(Debug, Clone)]
 pub struct MacroFibre {
+    /// File node ids along the fibre.
     pub ids: Vec<usize>,
+    /// Macro line of each id's assignment.
     pub lines: Vec<usize>,
 }
 

@@ -19,7 +19,9 @@ use nalgebra::{Matrix3, Vector3};
 /// An affine map `glossa = rot · (file − origin) · scale`, `rot` a signed permutation.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FrameMap {
+    /// Signed permutation from file axes to glossa's.
     pub rot: Matrix3<f64>,
+    /// File point that maps to glossa's origin (file units).
     pub origin: Vector3<f64>,
     /// File units to metres (1 for metres, 1e-3 for millimetres).
     pub scale: f64,
@@ -46,6 +48,7 @@ impl FrameMap {
         self.rot.determinant() < 0.0
     }
 
+    /// The glossa position (m) of a file point.
     pub fn point(&self, p: &Vector3<f64>) -> Vector3<f64> {
         self.rot * (p - self.origin) * self.scale
     }

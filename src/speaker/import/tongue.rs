@@ -42,19 +42,25 @@ pub struct ImportedFibre {
 /// The ArtiSynth tongue in glossa's frame (metres; x anterior, y up, z left, z = 0 midsagittal).
 #[derive(Debug, Clone)]
 pub struct ImportedTongue {
+    /// The hex mesh in glossa's frame, dense node and element numbering.
     pub mesh: HexMesh,
-    /// File id of each dense node, and file element number of each hex.
+    /// File id of each dense node.
     pub node_ids: Vec<usize>,
+    /// File element number of each hex.
     pub elem_ids: Vec<usize>,
     /// The map applied to the file's coordinates.
     pub frame: FrameMap,
     /// Largest distance of a node's mirror image from the nearest node, metres (symmetry check).
     pub mirror_error_m: f64,
+    /// The muscle fibres of `CreateMuscles.mac`.
     pub fibres: Vec<ImportedFibre>,
     /// Element sets of `CreateMuscles.mac` (bundle name, dense hex indices).
     pub bundle_elements: Vec<(String, Vec<usize>)>,
+    /// Dense indices of the nodes attached to the jaw (`jawAttachments.txt`).
     pub jaw_nodes: Vec<usize>,
+    /// Dense indices of the nodes attached to the hyoid (`hyoidAttachments.txt`).
     pub hyoid_nodes: Vec<usize>,
+    /// Dense indices of the midsagittal contour nodes (`tongueContourNodes.txt`).
     pub contour_nodes: Vec<usize>,
     /// `palate1.obj` in the same frame, if the file is there.
     pub palate: Option<TriSurface>,
