@@ -7,6 +7,7 @@ use super::losses::TractOptions;
 use super::tube::transfer_function;
 use super::{AIR_DENSITY, C64};
 use crate::error::{GlossaError, Result};
+use crate::rng::SplitMix64;
 use std::f64::consts::PI;
 
 /// Glottal-source and output settings.
@@ -76,11 +77,11 @@ pub fn glottal_flow(p: &SynthParams) -> Vec<f64> {
     let fs = p.sample_rate as f64;
     let n = (p.duration_s * fs).round() as usize;
     let mut out = vec![0.0; n];
-    let mut rng = p.seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
+    let mut rng = jitter_stream(p.seed);
     let mut start = 0.0; // s
     let total = n as f64 / fs;
     while start < total {
-        let t0 = (1.0 + p.jitter * uniform(&mut rng)) / p.f0_hz;
+        let t0 = (1.0 + p.jitter * rng.signed()) / p.f0_hz;
         let (tp, tn) = (OPEN_FRACTION * t0, CLOSING_FRACTION * t0);
         let i0 = (start * fs).ceil() as usize;
         let i1 = (((start + tp + tn) * fs).ceil() as usize).min(n);
@@ -116,13 +117,14 @@ pub fn rosenberg(phase: f64) -> f64 {
     }
 }
 
-/// Uniform in [−1, 1) from xorshift64* (deterministic, no dependency).
-pub fn uniform(state: &mut u64) -> f64 {
-    *state ^= *state >> 12;
-    *state ^= *state << 25;
-    *state ^= *state >> 27;
-    let v = state.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11;
-    v as f64 / (1u64 << 52) as f64 - 1.0
+/// The [`SplitMix64`] stream of the glottal jitter under a seed (record 0 of the seed).
+pub(crate) fn jitter_stream(seed: u64) -> SplitMix64 {
+    SplitMix64::for_record(seed, 0)
+}
+
+/// The [`SplitMix64`] stream of the noise sources under a seed (record 1 of the seed).
+pub(crate) fn noise_stream(seed: u64) -> SplitMix64 {
+    SplitMix64::for_record(seed, 1)
 }
 
 /// Synthesises the vowel of `af`: returns samples normalised to peak [`PEAK`], finite.

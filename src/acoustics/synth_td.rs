@@ -16,9 +16,10 @@
 //! between frames, sample by sample.
 use super::area::AreaFunction;
 use super::losses::{TractOptions, THERMAL_C1, VISCOUS_R, WALL_A, WALL_B, WALL_OMEGA0};
-use super::synth::{rosenberg, uniform};
+use super::synth::{jitter_stream, noise_stream, rosenberg};
 use super::{AIR_DENSITY, SOUND_SPEED};
 use crate::error::{GlossaError, Result};
+use crate::rng::SplitMix64;
 use std::f64::consts::PI;
 
 /// Peak glottal volume velocity of a fully voiced frame, m³/s (300 cm³/s, a typical adult male
@@ -374,7 +375,7 @@ fn decimation_taps(m: usize) -> Vec<f64> {
 struct Glottis {
     phase: f64,
     period_scale: f64,
-    rng: u64,
+    rng: SplitMix64,
     jitter: f64,
 }
 
@@ -383,7 +384,7 @@ impl Glottis {
         Glottis {
             phase: 0.0,
             period_scale: 1.0,
-            rng: opts.seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1,
+            rng: jitter_stream(opts.seed),
             jitter: opts.jitter,
         }
     }
@@ -394,7 +395,7 @@ impl Glottis {
         self.phase += f0 / (rate * self.period_scale);
         if self.phase >= 1.0 {
             self.phase -= 1.0;
-            self.period_scale = 1.0 + self.jitter * uniform(&mut self.rng);
+            self.period_scale = 1.0 + self.jitter * self.rng.signed();
         }
         u
     }
@@ -452,7 +453,7 @@ fn run(
     opts: &TdOptions,
 ) -> Vec<f64> {
     let mut glottis = Glottis::new(opts);
-    let mut rng = opts.seed.wrapping_mul(0xD1B5_4A32_D192_ED03) | 1;
+    let mut rng = noise_stream(opts.seed);
     let burst_at: Vec<usize> = bursts
         .iter()
         .map(|b| {
@@ -509,13 +510,13 @@ fn interpolation_weight(frames: &[TractFrame], k: usize, t: f64) -> f64 {
 }
 
 /// The burst noise at t: (junction, flow) of the most recent burst still sounding (4 τ).
-fn burst_noise(bursts: &[Burst], at: &[usize], t: f64, rng: &mut u64) -> (usize, f64) {
+fn burst_noise(bursts: &[Burst], at: &[usize], t: f64, rng: &mut SplitMix64) -> (usize, f64) {
     for (b, &j) in bursts.iter().zip(at).rev() {
         let age = t - b.t_s;
         if (0.0..4.0 * BURST_TAU_S).contains(&age) {
             return (
                 j,
-                BURST_PEAK_M3S * (-age / BURST_TAU_S).exp() * uniform(rng),
+                BURST_PEAK_M3S * (-age / BURST_TAU_S).exp() * rng.signed(),
             );
         }
     }
