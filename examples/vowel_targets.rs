@@ -21,6 +21,7 @@ use glossa::control::qp::{self, QpOptions};
 use glossa::control::targets::{load_target, target_csv, targets_dir, VOWELS};
 use glossa::muscle::units::{parse_activations, N_UNITS, UNIT_NAMES};
 use glossa::posture::Posture;
+use glossa::rng::SplitMix64;
 use glossa::sim::Simulator;
 
 /// Shape measures of thesis Fig. 5.2 relative to rest: body (mean of points 4–9) Δx, Δy, the
@@ -179,13 +180,12 @@ fn score(v: &str, e: &Eval) -> f64 {
     }
 }
 
-/// Deterministic SplitMix64 in [0, 1).
+/// Deterministic uniform in [0, 1): the library's SplitMix64 on `state`.
 fn rng(state: &mut u64) -> f64 {
-    *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-    let mut z = *state;
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    let mut g = SplitMix64(*state);
+    let v = g.f64();
+    *state = g.0;
+    v
 }
 
 fn main() {
