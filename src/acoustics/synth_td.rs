@@ -16,9 +16,10 @@
 //! between frames, sample by sample.
 use super::area::AreaFunction;
 use super::losses::{TractOptions, THERMAL_C1, VISCOUS_R, WALL_A, WALL_B, WALL_OMEGA0};
-use super::synth::{rosenberg, uniform};
+use super::synth::{jitter_stream, noise_stream, rosenberg};
 use super::{AIR_DENSITY, SOUND_SPEED};
 use crate::error::{GlossaError, Result};
+use crate::rng::SplitMix64;
 use std::f64::consts::PI;
 
 /// Peak glottal volume velocity of a fully voiced frame, m³/s (300 cm³/s, a typical adult male
@@ -42,9 +43,13 @@ pub const COEFFICIENT_BLOCK: usize = 16;
 /// glottal source's voicing amplitude (0 silent … 1 modal) and F0 there.
 #[derive(Debug, Clone)]
 pub struct TractFrame {
+    /// Time of the frame, s.
     pub t_s: f64,
+    /// The area function at that time, glottis → lips.
     pub area: AreaFunction,
+    /// Voicing amplitude, 0 (silent) … 1 (modal).
     pub voicing: f64,
+    /// Fundamental frequency F0, Hz.
     pub f0_hz: f64,
 }
 
@@ -52,7 +57,9 @@ pub struct TractFrame {
 /// constriction) from `t_s` on, decaying with [`BURST_TAU_S`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Burst {
+    /// Onset time, s.
     pub t_s: f64,
+    /// Where the noise is injected: distance from the glottis along the tract, m.
     pub at_m: f64,
 }
 
@@ -70,7 +77,9 @@ pub enum Source {
 pub struct TdOptions {
     /// Output rate, Hz (16 000 or 44 100 in the CLI; 8 000–192 000 accepted).
     pub sample_rate: u32,
+    /// Which losses (walls, viscous, thermal) and radiation the line includes.
     pub losses: TractOptions,
+    /// What drives the line.
     pub source: Source,
     /// Period-to-period jitter of the glottal source, fraction of the period (uniform ±).
     pub jitter: f64,
@@ -93,11 +102,15 @@ impl Default for TdOptions {
 /// What a synthesis produced: the radiated pressure at 1 m (Pa, not normalised) and the line.
 #[derive(Debug, Clone)]
 pub struct TdOutput {
+    /// Radiated pressure at 1 m, Pa, at `sample_rate`.
     pub samples: Vec<f64>,
+    /// Output sample rate, Hz.
     pub sample_rate: u32,
-    /// Sections of the line and their length (cm): the line's length is their product.
+    /// Sections of the line (its length is `sections` × `section_cm`).
     pub sections: usize,
+    /// Length of each section, cm.
     pub section_cm: f64,
+    /// Rate the line ran at, Hz: the smallest multiple of `sample_rate` ≥ [`MIN_INTERNAL_RATE`].
     pub internal_rate: u32,
 }
 
@@ -362,7 +375,7 @@ fn decimation_taps(m: usize) -> Vec<f64> {
 struct Glottis {
     phase: f64,
     period_scale: f64,
-    rng: u64,
+    rng: SplitMix64,
     jitter: f64,
 }
 
@@ -371,7 +384,7 @@ impl Glottis {
         Glottis {
             phase: 0.0,
             period_scale: 1.0,
-            rng: opts.seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1,
+            rng: jitter_stream(opts.seed),
             jitter: opts.jitter,
         }
     }
@@ -382,7 +395,7 @@ impl Glottis {
         self.phase += f0 / (rate * self.period_scale);
         if self.phase >= 1.0 {
             self.phase -= 1.0;
-            self.period_scale = 1.0 + self.jitter * uniform(&mut self.rng);
+            self.period_scale = 1.0 + self.jitter * self.rng.signed();
         }
         u
     }
@@ -440,7 +453,7 @@ fn run(
     opts: &TdOptions,
 ) -> Vec<f64> {
     let mut glottis = Glottis::new(opts);
-    let mut rng = opts.seed.wrapping_mul(0xD1B5_4A32_D192_ED03) | 1;
+    let mut rng = noise_stream(opts.seed);
     let burst_at: Vec<usize> = bursts
         .iter()
         .map(|b| {
@@ -497,13 +510,13 @@ fn interpolation_weight(frames: &[TractFrame], k: usize, t: f64) -> f64 {
 }
 
 /// The burst noise at t: (junction, flow) of the most recent burst still sounding (4 τ).
-fn burst_noise(bursts: &[Burst], at: &[usize], t: f64, rng: &mut u64) -> (usize, f64) {
+fn burst_noise(bursts: &[Burst], at: &[usize], t: f64, rng: &mut SplitMix64) -> (usize, f64) {
     for (b, &j) in bursts.iter().zip(at).rev() {
         let age = t - b.t_s;
         if (0.0..4.0 * BURST_TAU_S).contains(&age) {
             return (
                 j,
-                BURST_PEAK_M3S * (-age / BURST_TAU_S).exp() * uniform(rng),
+                BURST_PEAK_M3S * (-age / BURST_TAU_S).exp() * rng.signed(),
             );
         }
     }
