@@ -30,9 +30,10 @@ pub struct TuiArgs {
     pub record: Option<String>,
     /// The reachable vowel space of the F1–F2 panel and the auditory loop's table: a
     /// `glossa vowel-space --out` directory (its samples.csv), a samples CSV, or a
-    /// `glossa vowel-space --json` report (hull only; the table is then sampled). Default:
-    /// runs/demo/vowel-space if `glossa reach --formants` built it, else a small sample drawn
-    /// in the background.
+    /// `glossa vowel-space --json` report (hull only; the table is then sampled). Default: the
+    /// table `glossa reach --formants` reads (data/vowel-space/table.csv), else
+    /// runs/demo/vowel-space if an earlier reach built it, else a small sample drawn in the
+    /// background.
     #[arg(long, value_name = "PATH")]
     pub vowel_space: Option<std::path::PathBuf>,
     /// Postures of the background vowel-space sample (4 lip tubes each).

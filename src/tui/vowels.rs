@@ -20,8 +20,8 @@ pub const SAMPLE_POSTURES: u64 = 100;
 pub const SAMPLE_SEED: u64 = 1;
 /// The background sample reports its hull after this many postures.
 const REPORT_EVERY: u64 = 5;
-/// Where `glossa reach --formants` keeps its table; used when no `--vowel-space` is given and
-/// it exists.
+/// Where `glossa reach --formants` built its table before one was shipped; used when no
+/// `--vowel-space` is given and the shipped table is absent.
 pub const DEFAULT_TABLE: &str = "runs/demo/vowel-space/samples.csv";
 
 /// A formant target picked in the dashboard: a published mean (its F1, F2) or typed numbers.
@@ -162,8 +162,16 @@ pub fn load_input(path: &Path) -> Result<VowelSpaceInput> {
     })
 }
 
-/// The default input: [`DEFAULT_TABLE`] when it exists and reads, else none (sample).
+/// The default input: the table `glossa reach --formants` reads (the shipped one,
+/// `data/vowel-space/table.csv`), so the dashboard's first guesses are the command's; else
+/// [`DEFAULT_TABLE`] when it exists and reads; else none (sample).
 pub fn default_input() -> Option<VowelSpaceInput> {
+    if let Some(path) = crate::control::vowel_table::shipped_table_path() {
+        let text = std::fs::read_to_string(&path).ok()?;
+        let source = path.display().to_string();
+        let (_, samples) = crate::control::vowel_table::parse_table(&text, &source).ok()?;
+        return Some(VowelSpaceInput::Samples { source, samples });
+    }
     let p = Path::new(DEFAULT_TABLE);
     p.exists().then(|| load_input(p).ok()).flatten()
 }
