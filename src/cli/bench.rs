@@ -12,8 +12,8 @@ use std::time::Instant;
 
 use super::bench_report::{
     markdown, print_text, AcousticsBench, ArtisynthBench, BenchReport, ColdRun, EffectsRow,
-    ExactRun, LevelBench, MedianFirst, MedianMax, PerEffect, Runs, StaticCold, Stats, StepMs,
-    StepMsOrNull, TrackingRun,
+    ExactRun, LevelBench, MedianFirst, MedianMax, PerEffect, Runs, StaticCold, StaticContact,
+    Stats, StepMs, StepMsOrNull, TrackingRun,
 };
 
 /// Benchmark static equilibria and dynamic steps (single thread).
@@ -83,6 +83,16 @@ pub fn bench_level(speaker: &Speaker, level: u32) -> Result<LevelBench> {
     sim.statics.quasi_newton.rest_cache = true;
     sim.statics.clear_rest_cache();
     let warm = time_statics(&mut sim, &rest, &pats)?;
+    // The same solves with every contact pair built (tongue against palate, velum, pharynx,
+    // teeth), the configuration closures are made in.
+    let with_contact = {
+        let opts = EffectOptions {
+            contact: crate::system::build::ContactPair::ALL.to_vec(),
+            ..Default::default()
+        };
+        let mut sim = Simulator::new(model_arc(&sim), &opts);
+        time_statics(&mut sim, &rest, &pats)?
+    };
     // Dynamics: settle at rest, then 200 ms of GGp = 0.3 at dt = 5 ms, with the semi-implicit
     // scheme (one Newton iteration per step on one factorisation), the same with the secant
     // check (tracking) and exact Newton per step; each ends compared with the static equilibrium.
@@ -108,6 +118,11 @@ pub fn bench_level(speaker: &Speaker, level: u32) -> Result<LevelBench> {
         dofs: sim.system.n_dofs(),
         static_equilibrium_ms: Stats::of(warm.ms),
         static_equilibrium_fastest_ms: Stats::of(warm.fastest_ms),
+        static_contact: StaticContact {
+            equilibrium_ms: Stats::of(with_contact.ms),
+            fastest_ms: Stats::of(with_contact.fastest_ms),
+            newton_iterations: Stats::of(with_contact.iterations),
+        },
         newton_iterations: Stats::of(warm.iterations),
         static_factorizations_per_solve: warm.factorizations,
         static_rest_cache: "the first solve from rest caches the factorised rest tangent (zero activation); the others start from it",
@@ -175,6 +190,11 @@ fn time_statics(
         }
     }
     Ok(t)
+}
+
+/// The simulator's model, shared.
+fn model_arc(sim: &Simulator) -> std::sync::Arc<Model> {
+    std::sync::Arc::clone(&sim.model)
 }
 
 /// The pattern the dynamic runs apply (GGp = 0.3) and its static equilibrium from rest, the

@@ -67,6 +67,8 @@ pub struct LevelBench {
     pub static_rest_cache: &'static str,
     /// The same solves without the rest cache.
     pub static_cold: StaticCold,
+    /// The same solves with every contact pair built.
+    pub static_contact: StaticContact,
     /// The scheme of the dynamic figures.
     pub dynamic_scheme: &'static str,
     /// Factorisations of the step matrix over the semi-implicit run.
@@ -270,6 +272,7 @@ struct Row<'a> {
     dofs: usize,
     static_ms: Stats,
     static_fastest: Stats,
+    contact_fastest_median: Option<f64>,
     cold_static_median: Option<f64>,
     scheme: &'a str,
     step_median: Option<f64>,
@@ -293,6 +296,7 @@ impl LevelBench {
             dofs: self.dofs,
             static_ms: self.static_equilibrium_ms,
             static_fastest: self.static_equilibrium_fastest_ms,
+            contact_fastest_median: Some(self.static_contact.fastest_ms.median),
             cold_static_median: Some(self.static_cold.equilibrium_ms.median),
             scheme: self.dynamic_scheme,
             step_median: self.dynamic_step_ms.map(|s| s.median),
@@ -318,6 +322,7 @@ impl ArtisynthBench {
             dofs: self.dofs,
             static_ms: self.static_equilibrium_ms,
             static_fastest: self.static_equilibrium_fastest_ms,
+            contact_fastest_median: None,
             cold_static_median: None,
             scheme: self.dynamic_scheme,
             step_median: self.dynamic_step_ms.median,
@@ -333,6 +338,17 @@ impl ArtisynthBench {
             errors: &self.dynamic_errors,
         }
     }
+}
+
+/// Static solves with every contact pair built.
+#[derive(Debug, Clone, Copy, Default, Serialize)]
+pub struct StaticContact {
+    /// Equilibrium times, first pass (ms).
+    pub equilibrium_ms: Stats,
+    /// Each pattern's fastest of 5 (ms).
+    pub fastest_ms: Stats,
+    /// Newton iterations.
+    pub newton_iterations: Stats,
 }
 
 /// Static cold solves (no rest cache).
@@ -387,7 +403,7 @@ pub fn print_text(r: &BenchReport) {
 
 fn print_row(l: &Row) {
     println!(
-        "{} ({} elements, {} dofs): static equilibrium median {:.2} ms (max {:.2}{}; fastest of 5 per pattern: median {:.2}); {}: step median {:.2} ms (first {:.2}), {:.2}× real time at dt = 5 ms (median of {} runs from rest, {:.2}–{:.2}; {:.2}× after the first step; {:.2}× from each step's fastest run), {:.4} cm from static after 200 ms; exact Newton {:.2}×",
+        "{} ({} elements, {} dofs): static equilibrium median {:.2} ms (max {:.2}{}; fastest of 5 per pattern: median {:.2}; with contact {}); {}: step median {:.2} ms (first {:.2}), {:.2}× real time at dt = 5 ms (median of {} runs from rest, {:.2}–{:.2}; {:.2}× after the first step; {:.2}× from each step's fastest run), {:.4} cm from static after 200 ms; exact Newton {:.2}×",
         l.name,
         l.elements,
         l.dofs,
@@ -398,6 +414,10 @@ fn print_row(l: &Row) {
             None => String::new(),
         },
         num(Some(l.static_fastest.median)),
+        match l.contact_fastest_median {
+            Some(c) => format!("{c:.2} ms"),
+            None => "not measured".into(),
+        },
         l.scheme,
         num(l.step_median),
         num(l.step_first),
@@ -462,20 +482,21 @@ pub fn markdown(r: &BenchReport) -> String {
         machine()
     );
     md += "| mesh | elements / DOFs | static equilibrium from rest, median of the patterns (ms) | \
-           the same, each pattern's fastest of 5 (ms) | \
+           the same, each pattern's fastest of 5 (ms) | with every contact pair, fastest of 5 (ms) | \
            without the rest cache (ms) | semi-implicit step, median (ms) | real time, 200 ms from rest \
            (median of 5 runs) | the same from each step's fastest run | a fresh simulator's first run | \
            tracking / exact Newton | end of 200 ms vs static (cm) |\n\
-           |---|---|---|---|---|---|---|---|---|---|---|\n";
+           |---|---|---|---|---|---|---|---|---|---|---|---|\n";
     let rows = r.rows();
     for l in &rows {
         md += &format!(
-            "| {} | {} / {} | {} | {} | {} | {} | {}× | {}× | {}× | {}× / {}× | {} |\n",
+            "| {} | {} / {} | {} | {} | {} | {} | {} | {}× | {}× | {}× | {}× / {}× | {} |\n",
             l.name,
             l.elements,
             l.dofs,
             cell(Some(l.static_ms.median), 2),
             cell(Some(l.static_fastest.median), 2),
+            cell(l.contact_fastest_median, 2),
             cell(l.cold_static_median, 2),
             cell(l.step_median, 3),
             cell(l.realtime, 1),
@@ -542,6 +563,13 @@ mod tests {
                 median: 3.2,
                 ..Default::default()
             },
+            static_contact: StaticContact {
+                fastest_ms: Stats {
+                    median: 9.8,
+                    ..Default::default()
+                },
+                ..Default::default()
+            },
             static_cold: StaticCold {
                 equilibrium_ms: Stats {
                     median: 5.2,
@@ -582,7 +610,7 @@ mod tests {
             .expect("a level-1 row");
         assert_eq!(
             row,
-            "| level 1 | 240 / 949 | 3.71 | 3.20 | 5.20 | 0.161 | 28.7× | 31.4× | 18.6× | 9.2× / 0.78× | 0.0478 |"
+            "| level 1 | 240 / 949 | 3.71 | 3.20 | 9.80 | 5.20 | 0.161 | 28.7× | 31.4× | 18.6× | 9.2× / 0.78× | 0.0478 |"
         );
         assert_eq!(md.lines().filter(|l| l.starts_with("| level")).count(), 1);
     }
