@@ -26,4 +26,5 @@ pub mod speaker;
 pub mod speech;
 pub mod study;
 pub mod system;
+pub mod table;
 pub mod tui;

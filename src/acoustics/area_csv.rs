@@ -2,6 +2,7 @@
 //! names `file:line` and what is wrong, so a bad row from the 3D extraction is found at once.
 use super::area::{AreaFunction, Section};
 use crate::error::{GlossaError, Result};
+use crate::table::{last_line, rows};
 use std::path::Path;
 
 /// Reads an area-function CSV from disk; see [`parse_area_csv`] for the format.
@@ -11,76 +12,32 @@ pub fn read_area_csv(path: &Path) -> Result<AreaFunction> {
     parse_area_csv(&text, &name)
 }
 
-/// Parses `length_cm,area_cm2` rows. Blank lines and `#` comments (whole-line or trailing) are
-/// ignored; the first non-comment row may be a header (no numeric field). Lengths must be > 0;
+/// Parses `length_cm,area_cm2` rows ([`crate::table::rows`]: blank lines and `#` comments,
+/// whole-line or trailing, are ignored; the first non-comment row may be a header). Lengths must be > 0;
 /// areas ≥ 0 (areas below [`super::AREA_FLOOR_CM2`] are floored, negative ones are rejected).
 pub fn parse_area_csv(text: &str, file: &str) -> Result<AreaFunction> {
     let mut sections = Vec::new();
-    let mut seen_row = false;
-    let mut last_line = 1;
-    for (i, raw) in text.lines().enumerate() {
-        let line_no = i + 1;
-        last_line = line_no;
-        let line = raw.split('#').next().unwrap_or("").trim();
-        if line.is_empty() {
-            continue;
-        }
-        let fields: Vec<&str> = line.split(',').map(str::trim).collect();
-        let first_row = !seen_row;
-        seen_row = true;
-        if first_row && fields.iter().all(|f| f.parse::<f64>().is_err()) {
-            continue; // header, e.g. `length_cm,area_cm2`
-        }
-        if fields.len() != 2 {
-            return Err(GlossaError::input(
-                file,
-                line_no,
-                format!(
-                    "expected 2 fields `length_cm,area_cm2`, found {}",
-                    fields.len()
-                ),
-            ));
-        }
-        let length = number(fields[0], "length_cm", file, line_no)?;
-        let area = number(fields[1], "area_cm2", file, line_no)?;
+    for row in rows(text, file) {
+        row.expect_fields(2, "length_cm,area_cm2")?;
+        let length = row.number(0, "length_cm")?;
+        let area = row.number(1, "area_cm2")?;
         if length <= 0.0 {
-            return Err(GlossaError::input(
-                file,
-                line_no,
-                format!("length_cm must be > 0, got {length}"),
-            ));
+            return Err(row.error(format!("length_cm must be > 0, got {length}")));
         }
         if area < 0.0 {
-            return Err(GlossaError::input(
-                file,
-                line_no,
-                format!("area_cm2 must be ≥ 0, got {area}"),
-            ));
+            return Err(row.error(format!("area_cm2 must be ≥ 0, got {area}")));
         }
         sections.push(Section::from_cm(length, area));
     }
+    let last = last_line(text);
     if sections.is_empty() {
         return Err(GlossaError::input(
             file,
-            last_line,
+            last,
             "no sections: expected rows `length_cm,area_cm2`",
         ));
     }
-    AreaFunction::new(sections).map_err(|e| GlossaError::input(file, last_line, e.to_string()))
-}
-
-fn number(field: &str, what: &str, file: &str, line: usize) -> Result<f64> {
-    let v: f64 = field
-        .parse()
-        .map_err(|_| GlossaError::input(file, line, format!("{what} `{field}` is not a number")))?;
-    if !v.is_finite() {
-        return Err(GlossaError::input(
-            file,
-            line,
-            format!("{what} `{field}` is not finite"),
-        ));
-    }
-    Ok(v)
+    AreaFunction::new(sections).map_err(|e| GlossaError::input(file, last, e.to_string()))
 }
 
 /// One vowel's `(length_cm, area_cm2)` sections from a table of measured tracts with rows
@@ -91,27 +48,18 @@ pub fn read_vowel_tract(path: &Path, vowel: &str) -> Result<Vec<(f64, f64)>> {
     let name = path.display().to_string();
     let text = std::fs::read_to_string(path).map_err(|e| GlossaError::io(&name, e))?;
     let mut out = Vec::new();
-    for (i, line) in text.lines().enumerate() {
-        let f: Vec<&str> = line.split(',').map(str::trim).collect();
-        if line.starts_with('#') || f.len() != 4 || f[0] != vowel {
-            continue;
+    for row in rows(&text, &name).filter(|r| r.fields.first() == Some(&vowel)) {
+        row.expect_fields(4, "vowel,section,length_cm,area_cm2")?;
+        let (l, a) = (row.number(2, "length_cm")?, row.number(3, "area_cm2")?);
+        if l <= 0.0 || a < 0.0 {
+            return Err(row.error("expected length_cm > 0, area_cm2 ≥ 0"));
         }
-        let num = |s: &str| s.parse::<f64>().ok().filter(|v| v.is_finite() && *v >= 0.0);
-        match (num(f[2]), num(f[3])) {
-            (Some(l), Some(a)) if l > 0.0 => out.push((l, a)),
-            _ => {
-                return Err(GlossaError::input(
-                    &name,
-                    i + 1,
-                    "expected length_cm > 0, area_cm2 ≥ 0",
-                ))
-            }
-        }
+        out.push((l, a));
     }
     if out.is_empty() {
         return Err(GlossaError::input(
             &name,
-            0,
+            last_line(&text),
             format!("no rows for vowel `{vowel}`"),
         ));
     }

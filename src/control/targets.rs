@@ -34,60 +34,30 @@ pub fn consonant_pattern(name: &str) -> Option<&'static str> {
         .map(|(_, p)| *p)
 }
 
-/// Parse a target CSV. One optional header line (a first line whose fields are not numbers),
-/// blank lines and `#` comments are skipped; every other line must be exactly two finite
-/// numbers. Errors name `file:line`, so a bad row is found at once.
+/// Parse a target CSV ([`crate::table::rows`]: one optional header line, blank lines and `#`
+/// comments skipped); every other line must be exactly two finite numbers, 12 of them. Errors
+/// name `file:line`, so a bad row is found at once.
 pub fn parse_target_csv(text: &str, file: &str) -> Result<Posture> {
     let mut pts: Vec<[f64; 2]> = Vec::with_capacity(N_POINTS);
-    let mut seen_data = false;
-    for (i, raw) in text.lines().enumerate() {
-        let lineno = i + 1;
-        let line = raw.trim();
-        if line.is_empty() || line.starts_with('#') {
-            continue;
-        }
-        let fields: Vec<&str> = line.split(',').map(str::trim).collect();
-        let nums: Vec<Option<f64>> = fields.iter().map(|f| f.parse::<f64>().ok()).collect();
-        if !seen_data && nums.iter().all(Option::is_none) {
-            // A header line (e.g. `x_cm,y_cm`): allowed once, before the data.
-            seen_data = true;
-            continue;
-        }
-        seen_data = true;
-        if fields.len() != 2 {
-            return Err(GlossaError::Input {
-                file: file.into(),
-                line: lineno,
-                msg: format!("expected 2 fields x_cm,y_cm, found {}", fields.len()),
-            });
-        }
-        let mut p = [0.0; 2];
-        for k in 0..2 {
-            match nums[k] {
-                Some(v) if v.is_finite() => p[k] = v,
-                _ => {
-                    return Err(GlossaError::Input {
-                        file: file.into(),
-                        line: lineno,
-                        msg: format!("'{}' is not a finite number", fields[k]),
-                    })
-                }
-            }
-        }
+    for row in crate::table::rows(text, file) {
+        row.expect_fields(2, "x_cm,y_cm")?;
+        let p = [row.number(0, "x_cm")?, row.number(1, "y_cm")?];
         if pts.len() == N_POINTS {
-            return Err(GlossaError::Input {
-                file: file.into(),
-                line: lineno,
-                msg: format!("more than {N_POINTS} points (11 tongue points + incisor)"),
-            });
+            return Err(row.error(format!(
+                "more than {N_POINTS} points (11 tongue points + incisor)"
+            )));
         }
         pts.push(p);
     }
     if pts.len() != N_POINTS {
-        return Err(GlossaError::Invalid(format!(
-            "{file}: {} points, expected {N_POINTS} (11 tongue points tip to root, then the incisor)",
-            pts.len()
-        )));
+        return Err(GlossaError::input(
+            file,
+            crate::table::last_line(text),
+            format!(
+                "{} points, expected {N_POINTS} (11 tongue points tip to root, then the incisor)",
+                pts.len()
+            ),
+        ));
     }
     Ok(Posture(std::array::from_fn(|i| pts[i])))
 }

@@ -248,32 +248,15 @@ impl Record {
 
     /// Parse one CSV line; errors name the file and line.
     pub fn parse(line: &str, file: &str, lineno: usize) -> Result<Record> {
-        let f: Vec<&str> = line.trim_end_matches('\r').split(',').collect();
-        let bad = |m: String| GlossaError::input(file, lineno, m);
-        if f.len() != N_FIELDS {
-            return Err(bad(format!(
+        let row = crate::table::Row::split(file, lineno, line.trim_end_matches('\r'));
+        if row.fields.len() != N_FIELDS {
+            return Err(row.error(format!(
                 "expected {N_FIELDS} comma-separated fields, found {}",
-                f.len()
+                row.fields.len()
             )));
         }
-        let num = |k: usize| -> Result<f64> {
-            let v: f64 = f[k].trim().parse().map_err(|_| {
-                bad(format!(
-                    "field {} ('{}') is not a number",
-                    k + 1,
-                    f[k].trim()
-                ))
-            })?;
-            if v.is_finite() {
-                Ok(v)
-            } else {
-                Err(bad(format!("field {} is not finite", k + 1)))
-            }
-        };
-        let index = f[0]
-            .trim()
-            .parse()
-            .map_err(|_| bad(format!("index '{}' is not an integer", f[0].trim())))?;
+        let num = |k: usize| row.number(k, &format!("field {}", k + 1));
+        let index = row.integer(0, "index")?;
         let mut act = [0.0; N_UNITS];
         for (u, v) in act.iter_mut().enumerate() {
             *v = num(1 + u)?;
@@ -283,12 +266,13 @@ impl Record {
             *v = num(1 + N_UNITS + k)?;
         }
         let b = 1 + N_UNITS + 24;
-        let status = Status::parse(f[b + 1].trim())
-            .ok_or_else(|| bad(format!("status '{}' is not ok|ramp|failed", f[b + 1])))?;
-        let iterations = f[b + 2]
-            .trim()
-            .parse()
-            .map_err(|_| bad(format!("iterations '{}' is not an integer", f[b + 2])))?;
+        let status = Status::parse(row.fields[b + 1]).ok_or_else(|| {
+            row.error(format!(
+                "status `{}` is not ok|ramp|failed",
+                row.fields[b + 1]
+            ))
+        })?;
+        let iterations = row.integer(b + 2, "iterations")?;
         Ok(Record {
             index,
             act,
