@@ -1,3 +1,4 @@
+#![warn(missing_docs)]
 //! The engine API every consumer uses (CLI, controllers, views): a model, the chosen effects and
 //! solvers behind one handle. `Plant` answers "given activations, where does the model come to
 //! rest?" — statically (Newton) or by dynamic settling — so callers can swap one for the other.
@@ -12,13 +13,19 @@ use crate::system::{EffectStats, System};
 use nalgebra::Vector3;
 use std::sync::Arc;
 
+/// A model, its assembled system and both solvers behind one handle, with the current configuration.
 pub struct Simulator {
     /// Shared (read-only once built) with what views derive from it, e.g. a recording's scene.
     pub model: Arc<Model>,
+    /// The generalized-force system of Eq. 2.6 built from the model and the chosen effects.
     pub system: System,
+    /// Newton solver for static equilibrium.
     pub statics: StaticSolver,
+    /// Implicit time stepper for the dynamics of Eq. 2.6.
     pub dynamics: DynamicSolver,
+    /// Options of the static (Newton) solves.
     pub newton: NewtonOptions,
+    /// Options of the dynamic steps.
     pub stepping: StepOptions,
     /// Current configuration.
     pub q: Vec<f64>,
@@ -30,14 +37,20 @@ pub struct Simulator {
 /// Plain-data picture of the state for views (TUI, recordings, JSON).
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct Snapshot {
+    /// Time of the state (s).
     pub time: f64,
+    /// The articulator posture (cm).
     pub posture_cm: Posture,
+    /// Jaw rotation (degrees; 0 without a jaw).
     pub jaw_angle_deg: f64,
+    /// Hyoid position (cm; zero without a hyoid).
     pub hyoid_cm: [f64; 3],
+    /// Muscle activations, one per unit (0–1).
     pub activations: [f64; N_UNITS],
 }
 
 impl Simulator {
+    /// Builds the system for `model` with the effects `opts` selects; starts at the rest configuration.
     pub fn new(model: impl Into<Arc<Model>>, opts: &EffectOptions) -> Simulator {
         let model = model.into();
         let system = build_system(&model, opts);
@@ -67,6 +80,7 @@ impl Simulator {
         self.keep_states
     }
 
+    /// The model's rest configuration (SI: m for positions, rad for the jaw).
     pub fn rest_q(&self) -> Vec<f64> {
         self.model.points.rest_q()
     }
@@ -87,6 +101,7 @@ impl Simulator {
             .start(&mut self.system, self.q.clone(), act, t)
     }
 
+    /// Advances a dynamic run by `dt` (s) under `act`; the current configuration follows.
     pub fn step(&mut self, st: &mut DynState, act: &[f64; N_UNITS], dt: f64) -> Result<StepStats> {
         let r = self
             .dynamics
@@ -95,6 +110,7 @@ impl Simulator {
         Ok(r)
     }
 
+    /// Positions of every model point (m) in the current configuration.
     pub fn positions(&self) -> Vec<Vector3<f64>> {
         self.system.positions(&self.q)
     }
@@ -104,10 +120,12 @@ impl Simulator {
         self.system.positions_into(&self.q, x)
     }
 
+    /// The posture (cm) of the current configuration.
     pub fn posture(&self) -> Posture {
         Posture::from_points(&self.positions(), &self.model.posture_points)
     }
 
+    /// Jaw rotation of the current configuration (degrees; 0 without a jaw).
     pub fn jaw_angle_deg(&self) -> f64 {
         self.model
             .points
@@ -117,6 +135,7 @@ impl Simulator {
             .unwrap_or(0.0)
     }
 
+    /// Plain-data picture of the current configuration at `time` (s) under `act`.
     pub fn snapshot(&self, time: f64, act: &[f64; N_UNITS]) -> Snapshot {
         let h = self
             .model
@@ -140,6 +159,7 @@ impl Simulator {
         }
     }
 
+    /// Per-effect evaluation statistics of the system.
     pub fn effect_stats(&self) -> &[EffectStats] {
         &self.system.stats
     }

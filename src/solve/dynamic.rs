@@ -1,3 +1,4 @@
+#![warn(missing_docs)]
 //! Implicit dynamics M q̈ + D q̇ = Q(q) with Rayleigh damping D = αM + βK_F (thesis Eq. 2.10):
 //! the trapezoidal rule (Newmark γ = ½, β = ¼, thesis Eq. 2.4–2.5) or backward Euler, each step
 //! solved by Newton iterations on the sparse tangent S = c_F K_F + K_o + c_M M. A step that
@@ -16,8 +17,11 @@ use fast_path::{Carry, FactorMeta, StartFactor, CARRY_STEPS, START_SECANT_TOL};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
+/// Time integration rule of each dynamic step.
 pub enum Integrator {
+    /// The trapezoidal rule (Newmark γ = ½, β = ¼; thesis Eq. 2.4–2.5): second order, no numerical damping.
     Trapezoidal,
+    /// Backward (implicit) Euler: first order, numerically damped.
     BackwardEuler,
 }
 
@@ -38,6 +42,7 @@ pub enum Scheme {
 }
 
 impl Scheme {
+    /// The step options this scheme stands for, with `integrator`.
     pub fn step_options(self, integrator: Integrator) -> StepOptions {
         let o = match self {
             Scheme::Exact => StepOptions::default(),
@@ -49,15 +54,22 @@ impl Scheme {
 }
 
 #[derive(Debug, Clone)]
+/// State of a dynamic run: configuration, its rates and the time.
 pub struct DynState {
+    /// Generalized coordinates (m for positions, rad for the jaw).
     pub q: Vec<f64>,
+    /// Velocities q̇ (m/s, rad/s).
     pub v: Vec<f64>,
+    /// Accelerations q̈ (m/s², rad/s²).
     pub a: Vec<f64>,
+    /// Time (s).
     pub t: f64,
 }
 
 #[derive(Debug, Clone, Copy)]
+/// How each dynamic step is solved (integrator, Newton iterations, tolerances, lagging).
 pub struct StepOptions {
+    /// Time integration rule.
     pub integrator: Integrator,
     /// Newton iterations per step (1 = semi-implicit, as ArtiSynth).
     pub max_newton: usize,
@@ -132,18 +144,25 @@ impl StepOptions {
 }
 
 #[derive(Debug, Clone, Copy, Default, serde::Serialize)]
+/// What one dynamic step did.
 pub struct StepStats {
+    /// Newton iterations over the step (and its substeps).
     pub newton_iterations: usize,
+    /// Factorisations of the step matrix.
     pub factorizations: usize,
     /// Diagonal shifts needed to factor an indefinite step matrix.
     pub shifts: usize,
     /// Lagged factorisations renewed by the secant check.
     pub renewals: usize,
+    /// How many times the step was halved after a failure.
     pub halvings: u32,
+    /// Substeps the step was completed in (1 without halving).
     pub substeps: u32,
 }
 
+/// Implicit dynamic solver for M q̈ + D q̇ = Q(q) (thesis Eq. 2.6, Rayleigh damping Eq. 2.10), with its buffers and cached factorisations.
 pub struct DynamicSolver {
+    /// Sparse symmetric solver of the step matrix.
     pub lin: SymSolver,
     eval: Eval,
     s_vals: Vec<f64>,
@@ -164,7 +183,7 @@ pub struct DynamicSolver {
     /// The fast path's first step matrix, cached across runs (see [`StartFactor`]).
     start_cache: Option<StartFactor>,
     /// The start cache's buffers while no start is cached (allocated, pages mapped, with the
-    /// solver: a fresh simulator's first run should not pay for 1.6 MB of page faults).
+    /// solver: a fresh simulator's first run should not pay for their page faults).
     start_spare: Option<StartFactor>,
     /// `lin.factorizations` when the solver's factor, K_F,damp, K and meta last were the cached
     /// start's (None: they are not): then a run from that start copies nothing.
@@ -187,6 +206,7 @@ pub struct DynamicSolver {
 }
 
 impl DynamicSolver {
+    /// A solver for `sys`'s sparse pattern, its buffers allocated.
     pub fn new(sys: &System) -> DynamicSolver {
         let p = &sys.pattern;
         let lin = SymSolver::new(p.n, &p.col_ptr, &p.row_idx);

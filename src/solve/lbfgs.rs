@@ -1,3 +1,4 @@
+#![warn(missing_docs)]
 //! Limited-memory BFGS corrections on top of a factorised tangent (Nocedal & Wright 2006,
 //! Alg. 7.4, with H₀ = K₀⁻¹ as in Liu, Bouaziz & Kavan 2017): a stale factorisation plus the last
 //! few secant pairs approximates the current inverse tangent, so Newton can keep one
@@ -17,6 +18,7 @@ pub struct Lbfgs {
 }
 
 impl Lbfgs {
+    /// An empty history of at most `memory` pairs for `n` coordinates.
     pub fn new(n: usize, memory: usize) -> Lbfgs {
         Lbfgs {
             memory,
@@ -29,19 +31,23 @@ impl Lbfgs {
         }
     }
 
+    /// Forgets every stored pair.
     pub fn clear(&mut self) {
         self.head = 0;
         self.len = 0;
     }
 
+    /// The most pairs kept.
     pub fn memory(&self) -> usize {
         self.memory
     }
 
+    /// Pairs stored now.
     pub fn len(&self) -> usize {
         self.len
     }
 
+    /// Whether no pair is stored.
     pub fn is_empty(&self) -> bool {
         self.len == 0
     }

@@ -1,3 +1,4 @@
+#![warn(missing_docs)]
 //! Sparse symmetric direct solves with faer: the pattern is analysed once (AMD ordering, symbolic
 //! Cholesky), each Newton iteration refills the values and refactors numerically. LDLᵀ with
 //! dynamic regularisation: a pivot that is not positive is reported, so the caller can shift the
@@ -21,6 +22,7 @@ pub fn zeros_mapped(n: usize) -> Vec<f64> {
     v
 }
 
+/// Sparse symmetric LDLᵀ solver (faer) for one fixed pattern: analysed once, refactored numerically per matrix.
 pub struct SymSolver {
     n: usize,
     col_ptr: Vec<usize>,
@@ -34,6 +36,7 @@ pub struct SymSolver {
     factored: bool,
     /// The value faer gives a pivot it had to correct in the last factorisation.
     delta: f64,
+    /// Numeric factorisations done so far.
     pub factorizations: u64,
 }
 

@@ -1,3 +1,4 @@
+#![warn(missing_docs)]
 //! Solvers: linear algebra (faer), static equilibrium (Newton), implicit dynamics.
 pub mod dynamic;
 pub mod lbfgs;

@@ -1,3 +1,4 @@
+#![warn(missing_docs)]
 //! Static equilibrium Q(q) = 0 by Newton–Raphson on the total potential energy: sparse LDLᵀ of the
 //! tangent (pattern reused), a diagonal shift when the tangent is not positive definite, and a
 //! backtracking (Armijo) line search that also refuses steps that invert an element.
@@ -10,11 +11,13 @@ use crate::system::{Eval, System};
 use std::time::Instant;
 
 #[derive(Debug, Clone, Copy)]
+/// Convergence and strategy options of the static Newton solve.
 pub struct NewtonOptions {
     /// Converged when the largest generalized force is below this (N, or N·m for θ).
     pub tol_force: f64,
     /// …or when a full Newton step moves no coordinate more than this (m, or rad).
     pub tol_step: f64,
+    /// Most Newton iterations before the solve fails.
     pub max_iterations: usize,
     /// Modified Newton: keep the factorised tangent while the residual contracts fast.
     pub lagged: bool,
@@ -36,13 +39,21 @@ impl Default for NewtonOptions {
 }
 
 #[derive(Debug, Clone, Copy, Default, serde::Serialize)]
+/// What one static solve did.
 pub struct SolveStats {
+    /// Newton iterations taken.
     pub iterations: usize,
+    /// Largest generalized force at the end (N, or N·m for θ).
     pub residual: f64,
+    /// Wall-clock time of the solve (ms).
     pub wall_ms: f64,
+    /// Backtracking cuts of the line search.
     pub line_search_cuts: usize,
+    /// Diagonal shifts needed to factor a tangent that was not positive definite.
     pub shifts: usize,
+    /// Numeric factorisations of the tangent.
     pub factorizations: usize,
+    /// Whether the solve met its tolerance.
     pub converged: bool,
     /// The solve started from rest on the cached rest factorisation (none computed for it).
     pub rest_cache_hit: bool,
@@ -56,6 +67,7 @@ pub struct SolveStats {
 /// Most multiplier updates a nearly incompressible solve makes before it gives up.
 pub const MAX_MULTIPLIER_UPDATES: usize = 40;
 
+/// The largest absolute value of `v` (the ∞-norm).
 pub fn inf_norm(v: &[f64]) -> f64 {
     v.iter().fold(0.0f64, |m, x| m.max(x.abs()))
 }
@@ -81,6 +93,7 @@ pub struct QuasiNewton {
     /// Renew when the residual is not below `stall_ratio` × the residual `stall_window`
     /// iterations earlier (the secant model has stopped helping).
     pub stall_window: usize,
+    /// See `stall_window`.
     pub stall_ratio: f64,
     /// Solves that start at the rest configuration begin with the factorised tangent of rest at
     /// zero activation, computed once and kept (the same matrix for every such solve, so the
@@ -108,6 +121,7 @@ struct RestFactor {
 
 /// Newton solver state kept across solves: the analysed pattern and buffers.
 pub struct StaticSolver {
+    /// Sparse symmetric solver of the tangent.
     pub lin: SymSolver,
     /// How the lagged solver uses its factorisation (public so benchmarks can compare).
     pub quasi_newton: QuasiNewton,
@@ -122,6 +136,7 @@ pub struct StaticSolver {
 }
 
 impl StaticSolver {
+    /// A solver for `sys`'s sparse pattern, its buffers allocated.
     pub fn new(sys: &System) -> StaticSolver {
         let p = &sys.pattern;
         let qn = QuasiNewton::default();
@@ -467,6 +482,7 @@ impl StaticSolver {
     }
 }
 
+/// A solver error naming `what` failed and why (an inverted element).
 pub fn eval_error(e: EvalError, what: &str) -> GlossaError {
     match e {
         EvalError::Inverted { element, det } => GlossaError::Solver(format!(

@@ -1,3 +1,4 @@
+#![warn(missing_docs)]
 //! Triangular solves on faer's supernodal LDLᵀ factor, written out for one right-hand side.
 //! faer's own solve dispatches a general matrix product per supernode, whose set-up costs more
 //! than the arithmetic on our small supernodes (level 1: 70 % of a semi-implicit step's solve);
@@ -31,6 +32,7 @@ pub struct SupernodalSolve {
 }
 
 impl SupernodalSolve {
+    /// The solve order of `symbolic`'s factor; None when it is simplicial.
     pub fn new(symbolic: &SymbolicCholesky<usize>) -> Option<SupernodalSolve> {
         let SymbolicCholeskyRaw::Supernodal(sn) = symbolic.raw() else {
             return None;

@@ -1,3 +1,4 @@
+#![warn(missing_docs)]
 //! The one-iteration fast path's extras (see [`super::DynamicSolver`]): the passive start
 //! matrix cached per start state, and the damping product carried from step to step.
 use super::{DynamicSolver, StepStats};
