@@ -1,3 +1,4 @@
+#![warn(missing_docs)]
 //! Sparse assembly: effects declare the point pairs they touch once; each evaluation they write
 //! 3×3 blocks into fixed slots, and a precomputed scatter maps the blocks through ∂x/∂q into the
 //! upper triangle of a CSC matrix whose pattern never changes (faer reuses its symbolic
@@ -11,7 +12,9 @@ use std::collections::HashMap;
 /// Where an effect's 3×3 block for the ordered pair (p, q) goes.
 #[derive(Debug, Clone, Copy)]
 pub struct SlotRef {
+    /// Index of the block slot.
     pub idx: u32,
+    /// Whether the block is stored transposed (the pair was declared as (q, p)).
     pub transpose: bool,
 }
 
@@ -81,9 +84,13 @@ impl PatternBuilder {
 /// Buffers an effect writes into during one evaluation.
 #[derive(Debug)]
 pub struct Assembly {
+    /// Force on each point (N).
     pub force: Vec<Vector3<f64>>,
+    /// Generalized force on each extra coordinate (N, or N·m for the jaw angle).
     pub dof_force: Vec<f64>,
+    /// Potential energy accumulated (J).
     pub energy: f64,
+    /// Whether stiffness blocks are wanted in this evaluation.
     pub want_stiffness: bool,
     blocks: [Vec<Matrix3<f64>>; 2],
     dof_blocks: [Vec<f64>; 2],
@@ -91,10 +98,12 @@ pub struct Assembly {
 }
 
 impl Assembly {
+    /// Adds force `f` (N) on point `p`.
     #[inline]
     pub fn add_force(&mut self, p: usize, f: Vector3<f64>) {
         self.force[p] += f;
     }
+    /// Adds the 3×3 stiffness block `k` (N/m) into slot `s`, transposed if the slot says so.
     #[inline]
     pub fn add_block(&mut self, s: SlotRef, k: &Matrix3<f64>) {
         let b = &mut self.blocks[self.class][s.idx as usize];
@@ -104,10 +113,12 @@ impl Assembly {
             *b += k;
         }
     }
+    /// Adds generalized force `f` on extra coordinate `d`.
     #[inline]
     pub fn add_dof_force(&mut self, d: usize, f: f64) {
         self.dof_force[d] += f;
     }
+    /// Adds stiffness `k` into coordinate-pair slot `slot`.
     #[inline]
     pub fn add_dof_block(&mut self, slot: usize, k: f64) {
         self.dof_blocks[self.class][slot] += k;
@@ -161,8 +172,11 @@ struct ClassProgram {
 /// The fixed CSC pattern (upper triangle incl. the full diagonal) and the scatter program.
 #[derive(Debug)]
 pub struct Pattern {
+    /// Number of generalized coordinates (matrix order).
     pub n: usize,
+    /// CSC column starts.
     pub col_ptr: Vec<usize>,
+    /// CSC row indices (upper triangle).
     pub row_idx: Vec<usize>,
     classes: [ClassProgram; 2],
     diag: Vec<usize>,
@@ -173,6 +187,7 @@ pub struct Pattern {
 }
 
 impl Pattern {
+    /// The pattern and scatter program of the blocks `pb` collected, for `points`' coordinates.
     pub fn build(pb: PatternBuilder, points: &Points) -> Pattern {
         let n = points.layout.n_dofs;
         let point_cols: Vec<Vec<Col>> = (0..points.len()).map(|p| points.cols(p)).collect();
@@ -265,6 +280,7 @@ impl Pattern {
         }
     }
 
+    /// Number of stored entries.
     pub fn nnz(&self) -> usize {
         self.row_idx.len()
     }
@@ -273,6 +289,7 @@ impl Pattern {
         self.diag[d]
     }
 
+    /// Empty evaluation buffers for `n_points` points and `n_dofs` extra coordinates.
     pub fn new_assembly(&self, n_points: usize, n_dofs: usize) -> Assembly {
         Assembly {
             force: vec![Vector3::zeros(); n_points],
@@ -288,6 +305,7 @@ impl Pattern {
         }
     }
 
+    /// Clears `asm` for an evaluation (stiffness blocks too when `want_stiffness`).
     pub fn begin(&self, asm: &mut Assembly, want_stiffness: bool) {
         asm.clear(want_stiffness);
         asm.class = 1;

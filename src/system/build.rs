@@ -1,3 +1,4 @@
+#![warn(missing_docs)]
 //! Build a `System` from a `Model` and the effects a run asks for. Only named effects are built.
 use super::System;
 use crate::body::forces::{gravity, GravityEffect, PointForceEffect};
@@ -18,16 +19,21 @@ use crate::system::points::PointKind;
 use nalgebra::{Vector2, Vector3};
 use std::sync::Arc;
 
+/// Hyperelastic (or linear) law of the tongue tissue.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum MaterialKind {
+    /// Neo-Hookean: W = μ/2 (Ī₁ − 3) plus the bulk term.
     NeoHookean,
+    /// Mooney–Rivlin: the neo-Hookean term plus a second-invariant term.
     MooneyRivlin,
+    /// Small-strain linear elasticity (not rotation invariant).
     Linear,
     /// Corotated linear: small-strain law in each Gauss point's rotated frame.
     Corotated,
 }
 
+/// How tissue incompressibility is enforced.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Incompressibility {
@@ -35,6 +41,7 @@ pub enum Incompressibility {
     MixedUp,
     /// Plain bulk penalty at every Gauss point (locks as ν → 0.5).
     Penalty,
+    /// No volume term: the deviatoric law only.
     None,
 }
 
@@ -53,12 +60,14 @@ pub enum ContactPair {
 }
 
 impl ContactPair {
+    /// Every contact pair, in a fixed order.
     pub const ALL: [ContactPair; 4] = [
         ContactPair::TonguePalate,
         ContactPair::TongueTeeth,
         ContactPair::TonguePharynx,
         ContactPair::TongueJaw,
     ];
+    /// The pair's kebab-case name (as in scenes and on the command line).
     pub fn name(&self) -> &'static str {
         match self {
             ContactPair::TonguePalate => "tongue-palate",
@@ -67,6 +76,7 @@ impl ContactPair {
             ContactPair::TongueJaw => "tongue-jaw",
         }
     }
+    /// The pair named `s` (kebab-case), if any.
     pub fn parse(s: &str) -> Option<ContactPair> {
         ContactPair::ALL.into_iter().find(|p| p.name() == s)
     }
@@ -75,15 +85,21 @@ impl ContactPair {
 /// Which effects a run builds, and their parameters.
 #[derive(Debug, Clone)]
 pub struct EffectOptions {
+    /// Tissue law.
     pub material: MaterialKind,
+    /// How incompressibility is enforced.
     pub incompressibility: Incompressibility,
     /// Overrides the speaker's Poisson ratio.
     pub poisson: Option<f64>,
+    /// Gravity on the point masses (9.81 m/s²).
     pub gravity: bool,
     /// Which units exist (a unit absent here is not built at all).
     pub units: [bool; N_UNITS],
+    /// The jaw's hinge (rotation about its condyle axis).
     pub jaw_hinge: bool,
+    /// The hyoid's elastic suspension.
     pub hyoid_suspension: bool,
+    /// Rayleigh damping D = α M + β K_F (thesis Eq. 2.10); off: undamped.
     pub damping: bool,
     /// External point forces: (label, point, force N, on-time s).
     pub forces: Vec<(String, usize, Vector3<f64>, f64)>,
@@ -119,6 +135,7 @@ fn moderate_bulk_law(mu: f64, law: Volumetric) -> Option<Volumetric> {
     (law.kappa > moderate.kappa * (1.0 + 1e-9)).then_some(moderate)
 }
 
+/// The system of `model` with the effects `opt` selects, its sparse pattern fixed.
 pub fn build_system(model: &Model, opt: &EffectOptions) -> System {
     let sp = &model.speaker;
     let m = &sp.material;

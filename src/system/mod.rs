@@ -1,3 +1,4 @@
+#![warn(missing_docs)]
 //! `System` = model points + the effects a scene chose + the fixed sparse pattern. It evaluates
 //! generalized forces Q(q) and stiffness K = −∂Q/∂q, timing each effect.
 pub mod assembly;
@@ -15,8 +16,11 @@ use std::time::Instant;
 /// Per-effect counters (calls and wall time), reported after a run.
 #[derive(Debug, Clone, Default, serde::Serialize)]
 pub struct EffectStats {
+    /// The effect's name.
     pub name: String,
+    /// Evaluations so far.
     pub calls: u64,
+    /// Wall-clock time spent in the effect (ms).
     pub ms: f64,
     /// Geometric queries (contact effects only).
     pub queries: u64,
@@ -25,15 +29,21 @@ pub struct EffectStats {
     pub readout: Option<serde_json::Value>,
 }
 
+/// Model points, the effects acting on them and the fixed sparse pattern: evaluates the generalized force Q(q) and stiffness of Eq. 2.6.
 pub struct System {
+    /// The points and their generalized coordinates.
     pub points: Points,
+    /// The effects (tissue, muscles, contact, body forces) summed into Q(q).
     pub effects: Vec<Box<dyn Effect>>,
+    /// Per-effect counters, in the order of `effects`.
     pub stats: Vec<EffectStats>,
+    /// Fixed sparse pattern of the stiffness and its scatter program.
     pub pattern: Pattern,
     /// Diagonal generalized mass.
     pub mass: Vec<f64>,
     /// Rayleigh damping D = α M + β K_F (thesis Eq. 2.10).
     pub alpha: f64,
+    /// Stiffness-proportional Rayleigh coefficient β (s).
     pub beta: f64,
     asm: Assembly,
     x: Vec<Vector3<f64>>,
@@ -41,13 +51,18 @@ pub struct System {
 
 /// Results of one evaluation.
 pub struct Eval {
+    /// Generalized force Q(q) (N, or N·m for the jaw angle).
     pub force: Vec<f64>,
+    /// FEM stiffness K_F values in the pattern's CSC order (the part Rayleigh β applies to).
     pub kf: Vec<f64>,
+    /// The other stiffness K_o values (muscles, contact, body), in the same order.
     pub ko: Vec<f64>,
+    /// Potential energy (J).
     pub energy: f64,
 }
 
 impl Eval {
+    /// Zeroed results for `n` coordinates and `nnz` stored stiffness entries.
     pub fn new(n: usize, nnz: usize) -> Eval {
         Eval {
             force: vec![0.0; n],
@@ -59,6 +74,7 @@ impl Eval {
 }
 
 impl System {
+    /// The system of `effects` on `points`, with extra mass `extra_mass` (coordinate, kg or kg·m²) and Rayleigh coefficients `alpha` (1/s) and `beta` (s).
     pub fn new(
         points: Points,
         mut effects: Vec<Box<dyn Effect>>,
@@ -97,10 +113,12 @@ impl System {
         }
     }
 
+    /// Number of generalized coordinates.
     pub fn n_dofs(&self) -> usize {
         self.points.layout.n_dofs
     }
 
+    /// Zeroed evaluation results sized for this system.
     pub fn new_eval(&self) -> Eval {
         Eval::new(self.n_dofs(), self.pattern.nnz())
     }
@@ -184,6 +202,7 @@ impl System {
         &self.asm.force
     }
 
+    /// Zeroes the per-effect counters.
     pub fn reset_stats(&mut self) {
         for s in &mut self.stats {
             s.calls = 0;

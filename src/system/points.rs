@@ -1,3 +1,4 @@
+#![warn(missing_docs)]
 //! Points of the mechanical system and how they map to generalized coordinates q.
 //!
 //! Every force-carrying point is a mesh node or a point on a body. Free nodes own three
@@ -5,10 +6,14 @@
 //! §2.3); points on the hyoid follow its translation (three DOF); fixed points do not move.
 use nalgebra::Vector3;
 
+/// How a point follows the generalized coordinates.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum PointKind {
     /// A free node: coordinates q[dof..dof+3].
-    Free { dof: usize },
+    Free {
+        /// First of the node's three coordinates (x, y, z, in m).
+        dof: usize,
+    },
     /// Rigidly on the jaw, rotating about the hinge.
     Jaw,
     /// Rigidly on the hyoid, translating with it.
@@ -21,6 +26,7 @@ pub enum PointKind {
 /// (rotation about −z, which carries the incisor down and back).
 #[derive(Debug, Clone, Copy)]
 pub struct Hinge {
+    /// A point on the hinge axis (m).
     pub centre: Vector3<f64>,
 }
 
@@ -49,6 +55,7 @@ impl Hinge {
 /// Where the generalized coordinates live.
 #[derive(Debug, Clone)]
 pub struct DofLayout {
+    /// Number of generalized coordinates.
     pub n_dofs: usize,
     /// Index of θ, if the jaw is a body of this system.
     pub jaw: Option<usize>,
@@ -59,10 +66,15 @@ pub struct DofLayout {
 /// All points: rest positions, kinds, lumped masses (kg).
 #[derive(Debug, Clone)]
 pub struct Points {
+    /// Rest position of each point (m).
     pub rest: Vec<Vector3<f64>>,
+    /// How each point follows q.
     pub kind: Vec<PointKind>,
+    /// Lumped mass of each point (kg).
     pub mass: Vec<f64>,
+    /// The jaw hinge the jaw points rotate about.
     pub hinge: Hinge,
+    /// Where the generalized coordinates live.
     pub layout: DofLayout,
 }
 
@@ -70,16 +82,21 @@ pub struct Points {
 /// (0..3 a unit vector, 3 the jaw tangent).
 #[derive(Debug, Clone, Copy)]
 pub struct Col {
+    /// The generalized coordinate the column belongs to.
     pub dof: usize,
+    /// Its basis: 0..3 a unit vector along x, y or z; `JAW_COMP` the jaw tangent.
     pub comp: u8,
 }
 
+/// `Col::comp` of a jaw-tangent column (∂x/∂θ).
 pub const JAW_COMP: u8 = 3;
 
 impl Points {
+    /// Number of points.
     pub fn len(&self) -> usize {
         self.rest.len()
     }
+    /// Whether there are no points.
     pub fn is_empty(&self) -> bool {
         self.rest.is_empty()
     }

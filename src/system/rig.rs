@@ -1,3 +1,4 @@
+#![warn(missing_docs)]
 //! Test rigs: a bare hexahedral block with chosen nodes fixed and forces applied, using the same
 //! effects, assembly and solvers as the tongue. Verification tests and benchmarks build on it.
 use super::points::{DofLayout, Hinge, PointKind, Points};
@@ -59,7 +60,9 @@ pub fn box_mesh(l: [f64; 3], n: [usize; 3], jiggle: f64) -> HexMesh {
 
 /// How a rig node is held: free, fixed, or with some coordinates prescribed (fixed at rest).
 pub struct Rig {
+    /// The hex8 elements of the rig's mesh, shared with the effects built on it.
     pub elements: Arc<Vec<Hex8Ref>>,
+    /// The rig's points (mesh nodes) and their coordinates.
     pub points: Points,
     /// Coordinates of each node (None where fixed).
     pub dof_of: Vec<Option<usize>>,
