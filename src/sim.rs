@@ -13,15 +13,17 @@ use crate::system::{EffectStats, System};
 use nalgebra::Vector3;
 use std::sync::Arc;
 
-/// A model, its assembled system and both solvers behind one handle, with the current configuration.
+/// A model, its assembled system and both solvers behind one handle, with the current
+/// configuration.
 pub struct Simulator {
     /// Shared (read-only once built) with what views derive from it, e.g. a recording's scene.
     pub model: Arc<Model>,
-    /// The generalized-force system of Eq. 2.6 built from the model and the chosen effects.
+    /// The generalized forces and stiffness (thesis Eq. 2.1, Eq. 2.6) of the model and the
+    /// chosen effects.
     pub system: System,
     /// Newton solver for static equilibrium.
     pub statics: StaticSolver,
-    /// Implicit time stepper for the dynamics of Eq. 2.6.
+    /// Implicit time stepper of the equations of motion (thesis Eq. 2.1, each step Eq. 2.6).
     pub dynamics: DynamicSolver,
     /// Options of the static (Newton) solves.
     pub newton: NewtonOptions,
@@ -50,7 +52,8 @@ pub struct Snapshot {
 }
 
 impl Simulator {
-    /// Builds the system for `model` with the effects `opts` selects; starts at the rest configuration.
+    /// Builds the system for `model` with the effects `opts` selects; starts at the rest
+    /// configuration.
     pub fn new(model: impl Into<Arc<Model>>, opts: &EffectOptions) -> Simulator {
         let model = model.into();
         let system = build_system(&model, opts);

@@ -1,3 +1,4 @@
+#![warn(missing_docs)]
 //! Corotated linear tissue law: the small-strain law measured in each Gauss point's rotated
 //! frame, for comparison with the linear and hyperelastic laws (`--material corotated`).
 use super::material::{Material, Tangent};
@@ -9,6 +10,7 @@ use nalgebra::{Matrix3, Vector3};
 /// "Efficient elasticity for character skinning with contact and collisions", §4).
 #[derive(Debug, Clone, Copy)]
 pub struct CorotatedLinear {
+    /// Shear modulus μ (Pa).
     pub mu: f64,
 }
 

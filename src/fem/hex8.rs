@@ -1,3 +1,4 @@
+#![warn(missing_docs)]
 //! Trilinear hexahedron (hex8) with 2×2×2 Gauss quadrature, total-Lagrangian precomputation.
 use nalgebra::{Matrix3, Vector3};
 
@@ -50,9 +51,13 @@ pub fn gauss_points() -> [[f64; 3]; 8] {
 /// G_a = ∂N_a/∂X and the quadrature weight w·det(∂X/∂ξ).
 #[derive(Debug, Clone)]
 pub struct Hex8Ref {
+    /// The element's eight node (point) indices, in the reference corner order.
     pub nodes: [usize; 8],
+    /// `grads[q][a]`: material gradient G_a = ∂N_a/∂X of node a at Gauss point q (1/m).
     pub grads: [[Vector3<f64>; 8]; 8],
+    /// Quadrature weight w·det(∂X/∂ξ) of each Gauss point (m³).
     pub weights: [f64; 8],
+    /// Reference volume V_e (m³), the sum of the weights.
     pub volume: f64,
 }
 

@@ -1,3 +1,4 @@
+#![warn(missing_docs)]
 //! Mixed u–P incompressibility with one pressure per element (Q1P0), statically condensed:
 //! the element pressure p_e = U'(J̄_e) with J̄_e = v_e / V_e (mean dilatation, Simo–Taylor–Pister
 //! 1985). Condensation leaves a symmetric system in the displacements only, so ν → 0.4999 does
@@ -28,6 +29,8 @@ pub struct Augmented {
 }
 
 impl Augmented {
+    /// Multipliers at zero for `elements` elements, target modulus `kappa` and solve modulus
+    /// `kappa_a` (Pa).
     pub fn new(kappa: f64, kappa_a: f64, elements: usize) -> Self {
         Augmented {
             kappa,
@@ -62,8 +65,11 @@ pub fn mean_dilatation(e: &Hex8Ref, x: &[Vector3<f64>]) -> f64 {
     vol / e.volume
 }
 
+/// Mixed u–P incompressibility (Q1P0, mean dilatation) of every element as its own effect.
 pub struct MeanDilatationEffect {
+    /// The elements, shared with the tissue effect.
     pub elements: Arc<Vec<Hex8Ref>>,
+    /// The bulk law U(J̄) applied per element.
     pub law: Volumetric,
     slots: Vec<[SlotRef; 36]>,
     /// Element pressures p_e (Pa) from the last evaluation, for read-out.
@@ -73,6 +79,7 @@ pub struct MeanDilatationEffect {
 }
 
 impl MeanDilatationEffect {
+    /// The effect on `elements` with bulk law `law`.
     pub fn new(elements: Arc<Vec<Hex8Ref>>, law: Volumetric) -> Self {
         let n = elements.len();
         MeanDilatationEffect {

@@ -1,3 +1,4 @@
+#![warn(missing_docs)]
 //! The hot element kernel of the default tissue — an Ī₁ law (neo-Hookean, Mooney–Rivlin) with
 //! mixed u–P (Q1P0) or none — in structure-of-arrays form: the eight Gauss points of an element
 //! are the lanes of F, J, Ī₁, D (so F of all eight is 9 × 8 lane-wise multiply–adds per node),
@@ -80,9 +81,13 @@ impl Arith for Fused {
 /// (for F), `ga[q][j]` = G_aj over the nodes (for forces and blocks).
 #[derive(Debug, Clone)]
 pub struct ElemSoa {
+    /// `gq[a][j]`: G_aj of node a over the eight Gauss points (1/m).
     pub gq: [[Lanes; 3]; 8],
+    /// `ga[q][j]`: G_aj at Gauss point q over the eight nodes (1/m).
     pub ga: [[Lanes; 3]; 8],
+    /// Quadrature weight of each Gauss point (m³).
     pub w: Lanes,
+    /// Reference volume V_e (m³).
     pub v0: f64,
     /// Shift of the mean dilatation in the bulk law, U(J̄ + s): the augmented-Lagrangian
     /// multiplier of nearly incompressible tissue ([`super::incompressibility::Augmented`]);
@@ -91,6 +96,7 @@ pub struct ElemSoa {
 }
 
 impl ElemSoa {
+    /// The lane layouts of element `e`'s reference data (no dilatation shift).
     pub fn new(e: &Hex8Ref) -> ElemSoa {
         let mut gq = [[[0.0; 8]; 3]; 8];
         let mut ga = [[[0.0; 8]; 3]; 8];
@@ -115,7 +121,9 @@ impl ElemSoa {
 /// The material a fast kernel evaluates: an Ī₁ law and, for mixed u–P, its bulk law.
 #[derive(Debug, Clone, Copy)]
 pub struct FastLaw {
+    /// The deviatoric Ī₁ law.
     pub law: IsochoricI1,
+    /// Bulk law for mixed u–P (mean dilatation), if the kernel evaluates it.
     pub mixed: Option<Volumetric>,
 }
 

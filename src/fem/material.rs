@@ -1,13 +1,16 @@
+#![warn(missing_docs)]
 //! Hyperelastic tissue laws behind one trait (after fenris-solid's `HyperelasticMaterial`):
 //! energy ψ(F), first Piola–Kirchhoff stress P(F) and its derivative A = ∂P/∂F (9×9, index iJ →
 //! 3i+J). Deviatoric and volumetric parts are split (Simo–Taylor–Pister) so that the volumetric
 //! part can be enforced per element (mixed u–P, Q1P0) or per Gauss point (plain penalty).
 use nalgebra::{Matrix3, SMatrix, Vector3};
 
+/// Material tangent A = ∂P/∂F as a 9×9 matrix (index iJ → 3i+J), Pa.
 pub type Tangent = SMatrix<f64, 9, 9>;
 
 /// A deviatoric (isochoric) tissue law. Symmetric tangent: A_iJkL = A_kLiJ.
 pub trait Material: Send + Sync {
+    /// Strain energy density ψ(F) (J/m³ = Pa).
     fn energy(&self, f: &Matrix3<f64>) -> f64;
     /// P and, if asked, A = ∂P/∂F.
     fn stress(&self, f: &Matrix3<f64>, tangent: Option<&mut Tangent>) -> Matrix3<f64>;
@@ -21,6 +24,7 @@ pub trait Material: Send + Sync {
     }
     /// Shear modulus in the reference state (Pa), used to size the bulk modulus from ν.
     fn shear_modulus(&self) -> f64;
+    /// The law's name (as in `--material`).
     fn name(&self) -> &'static str;
     /// The law as an [`IsochoricI1`], if it is one: such laws run the structure-of-arrays
     /// kernel of [`super::kernel`] (the default tissue's hot path).
@@ -87,8 +91,18 @@ pub fn add_tangent_blocks(t: &Tangent, g: &[Vector3<f64>; 8], w: f64, kb: &mut [
 /// Mooney–Rivlin (Yeoh form, as ArtiSynth's tongue) W = c10 (Ī₁−3) + c20 (Ī₁−3)².
 #[derive(Debug, Clone, Copy)]
 pub enum IsochoricI1 {
-    NeoHookean { mu: f64 },
-    MooneyRivlin { c10: f64, c20: f64 },
+    /// Neo-Hookean W = μ/2 (Ī₁−3).
+    NeoHookean {
+        /// Shear modulus μ (Pa).
+        mu: f64,
+    },
+    /// Mooney–Rivlin (Yeoh form) W = c10 (Ī₁−3) + c20 (Ī₁−3)².
+    MooneyRivlin {
+        /// First coefficient c10 (Pa).
+        c10: f64,
+        /// Second coefficient c20 (Pa).
+        c20: f64,
+    },
 }
 
 impl IsochoricI1 {
@@ -261,6 +275,7 @@ pub fn cofactor(f: &Matrix3<f64>) -> Matrix3<f64> {
 /// invariant under rotation, so it shows what large-deformation mechanics buys.
 #[derive(Debug, Clone, Copy)]
 pub struct LinearDeviatoric {
+    /// Shear modulus μ (Pa).
     pub mu: f64,
 }
 
@@ -308,16 +323,20 @@ impl Material for LinearDeviatoric {
 /// Volumetric energy U(J) = κ/2 (J − 1)²; returns (U, U', U'').
 #[derive(Debug, Clone, Copy)]
 pub struct Volumetric {
+    /// Bulk modulus κ (Pa).
     pub kappa: f64,
 }
 
 impl Volumetric {
+    /// The bulk law of shear modulus `mu` (Pa) and Poisson's ratio `nu`:
+    /// κ = 2μ(1+ν) / (3(1−2ν)).
     pub fn from_poisson(mu: f64, nu: f64) -> Self {
         // κ = 2μ(1+ν) / (3(1−2ν)), i.e. E/(3(1−2ν)).
         Volumetric {
             kappa: 2.0 * mu * (1.0 + nu) / (3.0 * (1.0 - 2.0 * nu)),
         }
     }
+    /// (U, U', U'') at volume ratio `j` (Pa).
     #[inline]
     pub fn u(&self, j: f64) -> (f64, f64, f64) {
         let d = j - 1.0;

@@ -1,3 +1,4 @@
+#![warn(missing_docs)]
 //! Continuum finite elements: hex8 element, tissue laws (corotated in its own file),
 //! incompressibility.
 pub mod corotated;

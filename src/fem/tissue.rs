@@ -1,3 +1,4 @@
+#![warn(missing_docs)]
 //! Tissue elasticity of a hex8 mesh (total Lagrangian, 2×2×2 Gauss points, consistent tangent).
 use super::hex8::Hex8Ref;
 use super::incompressibility::{add_mean_dilatation, mean_dilatation, Augmented};
@@ -47,8 +48,11 @@ pub(crate) fn add_element(
 /// Deviatoric tissue elasticity of every element (plus a Gauss-point bulk penalty when
 /// `penalty` is set — the plain, locking-prone alternative to mixed u–P).
 pub struct TissueEffect {
+    /// The elements (reference data at the Gauss points).
     pub elements: Arc<Vec<Hex8Ref>>,
+    /// Deviatoric tissue law evaluated at each Gauss point.
     pub material: Arc<dyn Material>,
+    /// Bulk penalty at each Gauss point (the plain alternative to mixed u–P), if any.
     pub penalty: Option<Volumetric>,
     /// Mixed u–P (mean dilatation, [`super::incompressibility`]) computed in the same pass:
     /// F, the gathered positions and the scatter are shared (the separate
@@ -68,6 +72,8 @@ pub struct TissueEffect {
 }
 
 impl TissueEffect {
+    /// The effect of `material` (and an optional Gauss-point `penalty`) on `elements`; mixed u–P
+    /// off, kernel detected.
     pub fn new(
         elements: Arc<Vec<Hex8Ref>>,
         material: Arc<dyn Material>,

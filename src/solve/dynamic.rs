@@ -19,7 +19,8 @@ use fast_path::{Carry, FactorMeta, StartFactor, CARRY_STEPS, START_SECANT_TOL};
 #[serde(rename_all = "kebab-case")]
 /// Time integration rule of each dynamic step.
 pub enum Integrator {
-    /// The trapezoidal rule (Newmark γ = ½, β = ¼; thesis Eq. 2.4–2.5): second order, no numerical damping.
+    /// The trapezoidal rule (Newmark γ = ½, β = ¼; thesis Eq. 2.4–2.5): second order, no
+    /// numerical damping.
     Trapezoidal,
     /// Backward (implicit) Euler: first order, numerically damped.
     BackwardEuler,
@@ -160,7 +161,8 @@ pub struct StepStats {
     pub substeps: u32,
 }
 
-/// Implicit dynamic solver for M q̈ + D q̇ = Q(q) (thesis Eq. 2.6, Rayleigh damping Eq. 2.10), with its buffers and cached factorisations.
+/// Implicit dynamic solver for M q̈ + D q̇ = Q(q) (thesis Eq. 2.1; each step's system Eq. 2.6;
+/// Rayleigh damping Eq. 2.10), with its buffers and cached factorisations.
 pub struct DynamicSolver {
     /// Sparse symmetric solver of the step matrix.
     pub lin: SymSolver,

@@ -22,7 +22,8 @@ pub fn zeros_mapped(n: usize) -> Vec<f64> {
     v
 }
 
-/// Sparse symmetric LDLᵀ solver (faer) for one fixed pattern: analysed once, refactored numerically per matrix.
+/// Sparse symmetric LDLᵀ solver (faer) for one fixed pattern: analysed once, refactored
+/// numerically per matrix.
 pub struct SymSolver {
     n: usize,
     col_ptr: Vec<usize>,

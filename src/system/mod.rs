@@ -29,7 +29,8 @@ pub struct EffectStats {
     pub readout: Option<serde_json::Value>,
 }
 
-/// Model points, the effects acting on them and the fixed sparse pattern: evaluates the generalized force Q(q) and stiffness of Eq. 2.6.
+/// Model points, the effects acting on them and the fixed sparse pattern: evaluates the
+/// generalized force Q(q) and stiffness K = −∂Q/∂q (thesis Eq. 2.1, Eq. 2.6).
 pub struct System {
     /// The points and their generalized coordinates.
     pub points: Points,
@@ -74,7 +75,8 @@ impl Eval {
 }
 
 impl System {
-    /// The system of `effects` on `points`, with extra mass `extra_mass` (coordinate, kg or kg·m²) and Rayleigh coefficients `alpha` (1/s) and `beta` (s).
+    /// The system of `effects` on `points`, with extra mass `extra_mass` (coordinate, kg or
+    /// kg·m²) and Rayleigh coefficients `alpha` (1/s) and `beta` (s).
     pub fn new(
         points: Points,
         mut effects: Vec<Box<dyn Effect>>,
