@@ -1,3 +1,4 @@
+#![warn(missing_docs)]
 //! Executing a motor plan: activation dynamics → dynamics with contact (trapezoidal, exact
 //! Newton per step) → at every step the 3D area function with the lip tube, the constrictions
 //! per place and the EPG frame.
@@ -14,37 +15,49 @@ use crate::solve::dynamic::{DynState, StepOptions, StepStats};
 use crate::speaker::anatomy::Speaker;
 use crate::system::build::{ContactPair, EffectOptions};
 
-/// Smallest and largest time step accepted, s (the 1–5 ms, with margin).
+/// Smallest and largest time step accepted, s (the intended 1–5 ms, with margin).
 pub const DT_RANGE_S: (f64, f64) = (0.0005, 0.005);
 
 /// One step's picture of the tract.
 #[derive(Debug, Clone)]
 pub struct TractState {
+    /// Time of the state (s).
     pub t_s: f64,
     /// Glottis → lips, with the lip tube of the moment.
     pub area: AreaFunction,
+    /// Constrictions along the tract at this step.
     pub constrictions: Vec<Constriction>,
+    /// Electropalatogram contact frame at this step.
     pub epg: EpgFrame,
 }
 
 /// What the solver did over the run.
 #[derive(Debug, Clone, Copy, Default, serde::Serialize)]
 pub struct SolverStats {
+    /// Dynamic steps taken.
     pub steps: usize,
+    /// Newton iterations over all steps.
     pub newton_iterations: usize,
+    /// Most Newton iterations of one step.
     pub max_newton_per_step: usize,
+    /// Factorisations of the step matrix over all steps.
     pub factorizations: usize,
+    /// Step halvings over all steps.
     pub halvings: u32,
     /// Wall time of the dynamics and of the area-function/EPG extraction, s.
     pub dynamics_s: f64,
+    /// See `dynamics_s`.
     pub extraction_s: f64,
 }
 
 /// The run: one state per step (the first at t = 0, the rest equilibrium), solver statistics.
 #[derive(Debug, Clone)]
 pub struct Trace {
+    /// One tract state per step.
     pub states: Vec<TractState>,
+    /// What the solver did over the run.
     pub stats: SolverStats,
+    /// Time step of the dynamics (s).
     pub dt_s: f64,
 }
 
@@ -74,8 +87,11 @@ pub fn check_dt(dt: f64) -> Result<()> {
 /// What an observer of [`execute_observed`] sees after each step (and once at the start): the
 /// simulator, the activations in force, the tract and the step's solver statistics.
 pub struct StepView<'a> {
+    /// The simulator, at the state after the step.
     pub sim: &'a Simulator,
+    /// Muscle activations in force (0–1 per unit).
     pub activations: &'a [f64; N_UNITS],
+    /// The tract at this step.
     pub state: &'a TractState,
     /// None for the start state.
     pub step: Option<&'a crate::solve::dynamic::StepStats>,

@@ -1,3 +1,4 @@
+#![warn(missing_docs)]
 //! Speech: a phoneme string or a score → motor plan → activation time course →
 //! dynamics with contact → the moving tract's area function every step → time-domain synthesis
 //! (`acoustics::synth_td`) → sound, EPG frames and a report per acoustic segment.
@@ -37,12 +38,19 @@ impl Default for SpeakOptions {
 /// The time-domain synthesis, as run.
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct SynthesisReport {
+    /// The synthesis model (waveguide, losses, radiation).
     pub model: &'static str,
+    /// Output sample rate (Hz).
     pub sample_rate: u32,
+    /// The rate the waveguide runs at internally (Hz).
     pub internal_rate: u32,
+    /// Tube sections of the waveguide.
     pub sections: usize,
+    /// Length of one tube section (cm).
     pub section_cm: f64,
+    /// Release bursts (noise sources) synthesised.
     pub bursts: usize,
+    /// Wall-clock time of the synthesis (s).
     pub wall_s: f64,
     /// Simulated s per wall s of the synthesis alone.
     pub realtime_factor: f64,
@@ -51,24 +59,36 @@ pub struct SynthesisReport {
 /// The report of `glossa speak` (`--json` serialises it).
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct SpeakReport {
+    /// The utterance's label (the phoneme string or score name).
     pub utterance: String,
+    /// Measurements of each acoustic segment.
     pub segments: Vec<SegmentReport>,
+    /// Simulated duration (s).
     pub duration_s: f64,
+    /// Wall-clock time of the whole run (s).
     pub wall_s: f64,
     /// Simulated s per wall s, everything included (dynamics, extraction, synthesis, analysis).
     pub realtime_factor: f64,
+    /// Time step of the dynamics (s).
     pub dt_s: f64,
+    /// The solver scheme, as run.
     pub scheme: &'static str,
+    /// Activation time constants (s): rise, fall.
     pub activation_tau_s: [f64; 2],
+    /// What the dynamics' solver did over the run.
     pub solver: SolverStats,
+    /// The time-domain synthesis, as run.
     pub synthesis: SynthesisReport,
 }
 
 /// What saying produced: the report, the sound (pressure at 1 m, Pa) and the EPG per step.
 #[derive(Debug, Clone)]
 pub struct Utterance {
+    /// The report of the run.
     pub report: SpeakReport,
+    /// The sound: radiated pressure at 1 m (Pa), at the report's sample rate.
     pub samples: Vec<f64>,
+    /// EPG frame of each dynamic step, with its time (s).
     pub epg: Vec<(f64, EpgFrame)>,
 }
 

@@ -1,3 +1,4 @@
+#![warn(missing_docs)]
 //! The motor plan of an utterance: each phoneme's command (an activation pattern that holds the
 //! model at the phoneme's target, and a lip tube) with onset and offset, and the activation time
 //! course the muscles make of it (first-order activation dynamics).
@@ -28,9 +29,11 @@ pub const PHONEMES: [&str; 9] = ["a", "i", "u", "e", "o", "k", "g", "t", "d"];
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Kind {
+    /// A vowel: the glottal source on, the tract open.
     Vowel,
     /// A stop: the tract closes; voiced stops keep the glottal source on through the closure.
     Stop {
+        /// Whether the glottal source stays on through the closure.
         voiced: bool,
     },
 }
@@ -38,20 +41,29 @@ pub enum Kind {
 /// One phoneme's command: its activation pattern, lip tube, kind and command interval.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Command {
+    /// The phoneme, as typed.
     pub phoneme: String,
+    /// What kind of sound it is.
     pub kind: Kind,
+    /// Muscle activation command of each unit (0–1).
     #[serde(skip)]
     pub activations: [f64; N_UNITS],
+    /// The lip tube the phoneme asks for.
     pub lips: LipTube,
+    /// When the command starts (s).
     pub onset_s: f64,
+    /// When the command ends (s).
     pub offset_s: f64,
 }
 
 /// A motor plan: commands in time order, the utterance's F0 and total length.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Plan {
+    /// The commands, in time order.
     pub commands: Vec<Command>,
+    /// Mean fundamental frequency F0 of the utterance (Hz).
     pub f0_hz: f64,
+    /// Total length of the utterance (s).
     pub duration_s: f64,
 }
 
@@ -197,6 +209,7 @@ pub fn activation_step(a: &mut [f64; N_UNITS], u: &[f64; N_UNITS], dt: f64) {
 /// The lip tube in motion: its area and length and their rates.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LipMotion {
+    /// The lip tube now (area and length).
     pub tube: LipTube,
     /// d(area)/dt (cm²/s) and d(length)/dt (cm/s).
     pub rate: [f64; 2],

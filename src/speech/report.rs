@@ -1,3 +1,4 @@
+#![warn(missing_docs)]
 //! What an utterance measured, per acoustic segment: a vowel's formants at its middle (LPC of
 //! the synthesised sound, and the chain-matrix formants of the tract there) and the Japanese
 //! vowel it is nearest; a stop's closure (narrowest section, its place, sealed length), its level
@@ -35,9 +36,11 @@ pub struct VowelReport {
 pub struct ClosureReport {
     /// The tract sealed at the stop's place during the segment.
     pub sealed: bool,
+    /// The stop's place of articulation.
     pub place: Place,
     /// Narrowest section above the larynx at the middle step and where it is.
     pub min_area_cm2: f64,
+    /// Where the narrowest section is.
     pub narrowest_place: Place,
     /// Length of the sections at the area floor at the stop's place (cm).
     pub closed_cm: f64,
@@ -45,22 +48,30 @@ pub struct ClosureReport {
     pub level_db: f64,
     /// EPG electrodes in contact per zone at the middle step: alveolar, palatal, velar.
     pub epg_contacts: [usize; 3],
+    /// EPG rows fully in contact at the middle step (row 1 front).
     pub epg_full_rows: Vec<usize>,
     /// F1–F3 of the tract (chain matrix, Hz) [`TRANSITION_S`] before the closure starts and
     /// after it ends: where the transitions into and out of it arrive.
     pub formants_into_hz: Vec<f64>,
+    /// See `formants_into_hz` (after the closure ends).
     pub formants_out_hz: Vec<f64>,
 }
 
 /// One acoustic segment of the report.
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct SegmentReport {
+    /// The phoneme, as typed.
     pub phoneme: String,
+    /// What kind of sound it is.
     pub kind: Kind,
+    /// Start of the acoustic segment (s).
     pub start_s: f64,
+    /// End of the acoustic segment (s).
     pub end_s: f64,
+    /// The vowel's measurement (vowels only).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub vowel: Option<VowelReport>,
+    /// The closure's measurement (stops only).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub closure: Option<ClosureReport>,
 }

@@ -1,3 +1,4 @@
+#![warn(missing_docs)]
 //! Score files (TOML, `data/scores/`): explicit commands and timing for the same engine as a
 //! typed utterance. Format (every key but `phoneme`, `start_s`, `end_s` optional):
 //!

@@ -1,3 +1,4 @@
+#![warn(missing_docs)]
 //! Acoustic segments of an executed plan: closures found in the simulated tract (the stop's
 //! place sealed), vowels between them; and the glottal source's voicing, F0 and release bursts
 //! that follow from them.
@@ -22,9 +23,13 @@ pub const DECLINATION: f64 = 0.05;
 /// One acoustic segment; a stop's `closed` says whether the tract sealed at its place.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Segment {
+    /// The phoneme, as typed.
     pub phoneme: String,
+    /// What kind of sound it is.
     pub kind: Kind,
+    /// Start of the segment (s).
     pub start_s: f64,
+    /// End of the segment (s).
     pub end_s: f64,
     /// Stops: sealed at the place (the interval is the measured closure) or not (the command's
     /// interval shifted by [`MOTOR_LAG_S`]).
