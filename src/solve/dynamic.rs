@@ -133,9 +133,9 @@ impl StepOptions {
 
     /// The semi-implicit scheme with the secant check (renew the factorisation and the damping
     /// when ‖y − K₀s‖ > 0.2‖y‖; such steps are iterated to convergence): follows exact Newton
-    /// (level 1: within 0.01 cm of static after 200 ms, t80 within 10 %) at ~1.5× the
-    /// instructions of [`StepOptions::semi_implicit`] at level 1, but on finer meshes (level 2,
-    /// the ArtiSynth tongue) the check fails on most steps and it costs nearly exact Newton.
+    /// (level 1: within 0.01 cm of static after 200 ms, t80 within 10 %) for somewhat more work
+    /// than [`StepOptions::semi_implicit`] at level 1, but on finer meshes (level 2, the
+    /// ArtiSynth tongue) the check fails on most steps and it costs nearly exact Newton.
     pub fn semi_implicit_tracking() -> StepOptions {
         StepOptions {
             secant_tol: 0.2,

@@ -12,7 +12,7 @@ use faer::{Conj, MatMut, Par, Side};
 use super::supernodal::SupernodalSolve;
 
 /// n zeros whose pages are already mapped: `vec![0.0; n]` gets lazily mapped zero pages from
-/// the allocator, and their first writes (one page fault per 4 KB) would land in the first
+/// the allocator, and their first writes (one page fault per page) would land in the first
 /// solve instead of in set-up.
 pub fn zeros_mapped(n: usize) -> Vec<f64> {
     let mut v = vec![0.0; n];
@@ -108,7 +108,7 @@ impl SymSolver {
     }
 
     /// The numeric factor's values, to be restored later by [`SymSolver::load_factor`] (a copy
-    /// costs ~1 % of a factorisation).
+    /// is far cheaper than a factorisation).
     pub fn factor_values(&self) -> Option<&[f64]> {
         self.factored.then_some(&self.l_vals[..])
     }

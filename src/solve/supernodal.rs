@@ -1,7 +1,7 @@
 #![warn(missing_docs)]
 //! Triangular solves on faer's supernodal LDLᵀ factor, written out for one right-hand side.
 //! faer's own solve dispatches a general matrix product per supernode, whose set-up costs more
-//! than the arithmetic on our small supernodes (level 1: 70 % of a semi-implicit step's solve);
+//! than the arithmetic on our small supernodes (at level 1, most of a semi-implicit step's solve);
 //! here each supernode is a dense unit-lower triangle and a rectangle swept four columns at a
 //! time, compiled portable and with AVX2 + FMA (chosen as the element kernel's, [`Kernel`]).
 use crate::fem::kernel::{Arith, Kernel, Plain};
@@ -252,7 +252,7 @@ impl Vector for Avx2 {
 }
 
 /// Explicit 256-bit dot products: the compiler's own vectorisation of [`dot_lanes`] used
-/// 128-bit lanes and shuffles (≈ 30 instructions per four products instead of ≈ 8).
+/// 128-bit lanes and shuffles, several times the work of the 256-bit form.
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
     use std::arch::x86_64::*;

@@ -20,8 +20,8 @@ pub(super) struct FactorMeta {
 
 /// The fast path's damping product w = K_F,damp v for the state's velocity v. One iteration
 /// per step gives v_{n+1} = v_n + c_v Δ and S Δ = r, so K_F Δ = (r − K_o Δ − (cmm M + shift) Δ)
-/// / (1 + βc_v) costs a few vector operations instead of the K_F mat-vec (0.38 M instructions,
-/// a fifth of a level-1 step); refreshed by a mat-vec every [`CARRY_STEPS`] steps and on every
+/// / (1 + βc_v) costs a few vector operations instead of the K_F mat-vec (a large share of a
+/// level-1 step); refreshed by a mat-vec every [`CARRY_STEPS`] steps and on every
 /// new factorisation, so round-off cannot build up.
 #[derive(Debug, Clone, Default)]
 pub(super) struct Carry {
@@ -97,7 +97,7 @@ impl DynamicSolver {
         if let Some(c) = self.start_cache.as_ref() {
             if c.h == h && c.t == t && c.q == q {
                 // Solves leave the factor as it is, so after a run that did not refactor the
-                // solver still holds the cached start (1.6 MB not copied again).
+                // solver still holds the cached start (not copied again).
                 if self.start_loaded != Some(self.lin.factorizations) {
                     self.lin.load_factor(&c.l_vals);
                     self.kf_damp.copy_from_slice(&c.kf_damp);
