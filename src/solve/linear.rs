@@ -1,3 +1,4 @@
+#![warn(missing_docs)]
 //! Sparse symmetric direct solves with faer: the pattern is analysed once (AMD ordering, symbolic
 //! Cholesky), each Newton iteration refills the values and refactors numerically. LDLᵀ with
 //! dynamic regularisation: a pivot that is not positive is reported, so the caller can shift the
@@ -11,7 +12,7 @@ use faer::{Conj, MatMut, Par, Side};
 use super::supernodal::SupernodalSolve;
 
 /// n zeros whose pages are already mapped: `vec![0.0; n]` gets lazily mapped zero pages from
-/// the allocator, and their first writes (one page fault per 4 KB) would land in the first
+/// the allocator, and their first writes (one page fault per page) would land in the first
 /// solve instead of in set-up.
 pub fn zeros_mapped(n: usize) -> Vec<f64> {
     let mut v = vec![0.0; n];
@@ -21,6 +22,8 @@ pub fn zeros_mapped(n: usize) -> Vec<f64> {
     v
 }
 
+/// Sparse symmetric LDLᵀ solver (faer) for one fixed pattern: analysed once, refactored
+/// numerically per matrix.
 pub struct SymSolver {
     n: usize,
     col_ptr: Vec<usize>,
@@ -34,6 +37,7 @@ pub struct SymSolver {
     factored: bool,
     /// The value faer gives a pivot it had to correct in the last factorisation.
     delta: f64,
+    /// Numeric factorisations done so far.
     pub factorizations: u64,
 }
 
@@ -104,7 +108,7 @@ impl SymSolver {
     }
 
     /// The numeric factor's values, to be restored later by [`SymSolver::load_factor`] (a copy
-    /// costs ~1 % of a factorisation).
+    /// is far cheaper than a factorisation).
     pub fn factor_values(&self) -> Option<&[f64]> {
         self.factored.then_some(&self.l_vals[..])
     }
