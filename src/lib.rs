@@ -4,6 +4,7 @@
 //! solver → `State` → posture / area function / acoustics → views.
 // Index loops mirror the tensor notation of the FEM formulas; `!(x > 0.0)` rejects NaN on purpose.
 #![allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord)]
+#![warn(missing_docs)]
 
 pub mod acoustics;
 pub mod body;

@@ -60,6 +60,7 @@ pub fn fine_tune(
 /// One target of the adaptation experiment (all D in cm, feedforward unless said otherwise).
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct AdaptRow {
+    /// Target name.
     pub name: String,
     /// Without the force: the unperturbed mapping as learned from the corpus …
     pub unperturbed_base_cm: f64,
@@ -69,6 +70,7 @@ pub struct AdaptRow {
     pub perturbed_before_cm: f64,
     /// Integrated control under the force (the feedback stage that produced the pairs).
     pub integrated_cm: f64,
+    /// Feedback iterations integrated control spent under the force.
     pub feedback_iterations: usize,
     /// Under the force with the adapted mapping: the next prediction compensates.
     pub perturbed_after_cm: f64,

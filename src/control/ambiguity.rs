@@ -11,6 +11,7 @@ use crate::posture::Posture;
 pub struct Ambiguity {
     /// Test pairs with a training posture within `close_cm`.
     pub close_cm: f64,
+    /// Number of test pairs with a training posture within `close_cm`.
     pub n_close: usize,
     /// Mean activation RMS (over the 18 units) between such a test pattern and the pattern of
     /// its nearest training posture.

@@ -97,6 +97,7 @@ pub enum AuditoryStop {
 }
 
 impl AuditoryStop {
+    /// Kebab-case name of the stop reason, as printed and serialised.
     pub fn as_str(self) -> &'static str {
         match self {
             AuditoryStop::Tolerance => "tolerance",
@@ -109,17 +110,21 @@ impl AuditoryStop {
 /// One auditory iteration: the target tried and what it sounded like.
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct AuditoryStep {
+    /// Auditory iteration number (0 = the generator's first target).
     pub iteration: usize,
     /// The pattern the somatosensory stage reached.
     pub activations: [f64; N_UNITS],
     /// The PCA target handed to the somatosensory stage.
     pub target_coords: [f64; K],
+    /// Lip tube of this target (cm², cm).
     pub lips: LipTube,
+    /// F1–F4 of the reached tract with that lip tube, Hz.
     pub formants_hz: [f64; 4],
     /// Mean square log-Hz error of the given formants.
     pub cost: f64,
     /// Eq. 4.5 distance of the reached posture from that target (cm).
     pub distance_cm: f64,
+    /// Whether the step lowered the cost and was kept.
     pub accepted: bool,
     /// Static solves of this iteration's somatosensory reach.
     pub solves: usize,
@@ -128,17 +133,27 @@ pub struct AuditoryStep {
 /// The result of a formant reach.
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct AuditoryReach {
+    /// The 18 unit activations of the best pattern, in [0, 1].
     pub activations: [f64; N_UNITS],
+    /// The lip tube fitted with it (cm², cm).
     pub lips: LipTube,
+    /// F1–F4 of the reached tract with that lip tube, Hz.
     pub formants_hz: [f64; 4],
+    /// The reached 12-point posture, cm.
     pub posture: Posture,
     /// The last accepted PCA target.
     pub target_coords: [f64; K],
+    /// The target generator's first guess.
     pub guess: Guess,
+    /// Mean square log-Hz error of the given formants at the result.
     pub cost: f64,
+    /// Auditory iterations run.
     pub iterations: usize,
+    /// Static solves in all.
     pub solves: usize,
+    /// Why the auditory loop stopped.
     pub stop_reason: AuditoryStop,
+    /// Every auditory iteration, in order.
     pub steps: Vec<AuditoryStep>,
     /// Every somatosensory candidate simulated (the (activation, posture) pairs).
     #[serde(skip)]
@@ -252,7 +267,9 @@ fn state_at(
 
 /// The learned inputs of a formant reach.
 pub struct Plan<'a> {
+    /// The posture model whose PCA coordinates the targets are in.
     pub pm: &'a PostureModel,
+    /// The formant-to-target generator giving the first target.
     pub generator: &'a TargetGenerator,
     /// The feedforward mapping for integrated control; `None`: the feedback loop from rest.
     pub mapping: Option<&'a Network>,

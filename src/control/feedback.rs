@@ -24,8 +24,10 @@ use crate::posture::pca::to_pca_vector;
 use crate::posture::Posture;
 use crate::sim::Simulator;
 
+/// Options of the feedback error learning loop (thesis Fig. 4.4, Eq. 4.5–4.10).
 #[derive(Debug, Clone)]
 pub struct FeedbackOptions {
+    /// Threshold, iteration cap and the other settings shared with the QP controller.
     pub reach: ReachOptions,
     /// Floor on the Eq. 4.4 unit increment (JC's fit gives ~1e-4, useless as a step).
     pub min_increment: f64,

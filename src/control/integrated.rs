@@ -16,11 +16,15 @@ use std::time::Instant;
 /// Outcome of one target.
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct Outcome {
+    /// The 18 unit activations reached, in [0, 1].
     pub activations: [f64; N_UNITS],
+    /// The reached 12-point posture, cm.
     pub posture: Posture,
+    /// Eq. 4.5 distance of the reached posture from the target, cm.
     pub distance_cm: f64,
     /// Feedforward alone: its distance and wall time (network + one simulation).
     pub feedforward_cm: f64,
+    /// Feedforward wall time, ms.
     pub feedforward_ms: f64,
     /// Whether the feedback loop ran (D_feedforward > TH).
     pub refined: bool,
@@ -131,13 +135,18 @@ pub fn reach(
 /// thresholds, §5.2–5.3), mean D and mean wall time per target.
 #[derive(Debug, Clone, Copy, serde::Serialize)]
 pub struct Summary {
+    /// Fraction of targets with D ≤ 0.25 cm.
     pub within_0_25: f64,
+    /// Fraction of targets with D ≤ 0.16 cm.
     pub within_0_16: f64,
+    /// Mean Eq. 4.5 distance D, cm.
     pub mean_cm: f64,
+    /// Mean wall time per target, ms.
     pub ms_per_target: f64,
 }
 
 impl Summary {
+    /// Summarises distances `d` (cm) and wall times `ms` (ms), one per target.
     pub fn of(d: &[f64], ms: &[f64]) -> Summary {
         let n = d.len().max(1) as f64;
         Summary {

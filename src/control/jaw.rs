@@ -38,8 +38,11 @@ pub fn force_moment(sim: &Simulator, f: &Vector3<f64>) -> f64 {
 /// The result of [`release_stop`].
 #[derive(Debug, Clone)]
 pub struct Released {
+    /// The 18 unit activations after the release, in [0, 1].
     pub activations: [f64; N_UNITS],
+    /// The posture reached, cm.
     pub posture: Posture,
+    /// Eq. 4.5 distance of that posture from the target, cm.
     pub distance_cm: f64,
     /// Probe solves spent by the bisection.
     pub solves: usize,

@@ -1,3 +1,4 @@
+#![warn(missing_docs)]
 //! Controllers that find an activation pattern reaching a 12-point posture target:
 //! the feedback error learning loop of thesis Fig. 4.4 (Eq. 4.5–4.10) in [`feedback`], and for
 //! comparison the ArtiSynth-style bounded least-squares inverse (Stavness et al. 2012) in [`qp`].
@@ -40,6 +41,7 @@ pub enum StopReason {
 }
 
 impl StopReason {
+    /// Kebab-case name of the stop reason, as printed and serialised.
     pub fn as_str(self) -> &'static str {
         match self {
             StopReason::Threshold => "threshold",
@@ -55,10 +57,13 @@ impl StopReason {
 pub struct Iterate {
     /// Simulation number (0 = the starting state).
     pub iteration: usize,
+    /// The 18 unit activations simulated, in [0, 1].
     pub activations: [f64; N_UNITS],
+    /// The 12-point posture the model settled in, cm.
     pub posture: Posture,
     /// Eq. 4.5 distance to the target, cm.
     pub distance_cm: f64,
+    /// Whether the controller kept this pattern.
     pub accepted: bool,
     /// The configuration q it came to rest in, for an accepted candidate of a simulator that
     /// keeps states ([`crate::sim::Simulator::keep_states`]); a recording reads it instead of
@@ -70,14 +75,19 @@ pub struct Iterate {
 /// Result of a reach: the best pattern found, its posture and distance, and the history.
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct ReachResult {
+    /// The 18 unit activations of the best pattern, in [0, 1].
     pub activations: [f64; N_UNITS],
+    /// Its 12-point posture, cm.
     pub posture: Posture,
+    /// Eq. 4.5 distance of that posture to the target, cm.
     pub distance_cm: f64,
     /// Simulations of candidate patterns (the thesis's iterations).
     pub iterations: usize,
     /// All static solves, including finite-difference probes.
     pub solves: usize,
+    /// Why the controller stopped.
     pub stop_reason: StopReason,
+    /// Every simulated pattern, in order.
     pub history: Vec<Iterate>,
 }
 

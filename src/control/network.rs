@@ -17,36 +17,52 @@ use crate::posture::corpus::SplitMix64;
 use crate::posture::model_file::K;
 use std::path::Path;
 
+/// The `format` tag of a network file.
 pub const NETWORK_FORMAT: &str = "glossa-feedforward";
+/// The `version` of the network file format written.
 pub const NETWORK_VERSION: u32 = 1;
 
 /// How the network was trained and how well it fits (activation RMS over all 18 outputs).
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct TrainReport {
+    /// Pairs used for training (validation split excluded).
     pub n_train: usize,
+    /// Pairs held out for early stopping.
     pub n_validation: usize,
+    /// Epochs run before stopping.
     pub epochs_run: usize,
     /// Epoch whose parameters were kept (lowest validation error).
     pub best_epoch: usize,
+    /// Activation RMS on the training pairs.
     pub train_rms: f64,
+    /// Activation RMS on the validation pairs.
     pub validation_rms: f64,
+    /// Wall time of the training, s.
     pub seconds: f64,
 }
 
 /// A 6 → H (tanh) → 18 (linear) network with its input standardisation.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Network {
+    /// File format tag, [`NETWORK_FORMAT`].
     pub format: String,
+    /// File format version, [`NETWORK_VERSION`].
     pub version: u32,
+    /// Number of hidden tanh units H.
     pub hidden: usize,
+    /// Mean of each training input coordinate (standardisation).
     pub in_mean: [f64; K],
+    /// Standard deviation of each training input coordinate (standardisation).
     pub in_std: [f64; K],
     /// H × 6, row-major.
     pub w1: Vec<f64>,
+    /// Hidden-layer biases, H.
     pub b1: Vec<f64>,
     /// 18 × H, row-major.
     pub w2: Vec<f64>,
+    /// Output biases, 18.
     pub b2: Vec<f64>,
+    /// How the network was trained and how well it fits.
     pub report: TrainReport,
     /// Rest coordinates of the posture model whose PCA defines the inputs: a network is only
     /// meaningful with that basis, and a consumer can check it (see [`Network::check_model`]).
@@ -58,9 +74,13 @@ pub struct Network {
 /// Training settings. The defaults are what `glossa learn` uses.
 #[derive(Debug, Clone)]
 pub struct TrainOptions {
+    /// Number of hidden tanh units H.
     pub hidden: usize,
+    /// Cap on training epochs.
     pub max_epochs: usize,
+    /// Minibatch size (pairs).
     pub batch: usize,
+    /// Adam step size.
     pub learning_rate: f64,
     /// L2 penalty on the weights (not the biases), added to the mean squared error.
     pub weight_decay: f64,
@@ -68,6 +88,7 @@ pub struct TrainOptions {
     pub patience: usize,
     /// Fraction of the training set kept for early stopping.
     pub validation_fraction: f64,
+    /// Seed of the SplitMix64 generator for the split, initial weights and minibatch order.
     pub seed: u64,
 }
 
@@ -90,11 +111,15 @@ impl Default for TrainOptions {
 /// `glossa learn --adapt` use.
 #[derive(Debug, Clone)]
 pub struct FineTune {
+    /// Fine-tuning epochs.
     pub epochs: usize,
+    /// Minibatch size (pairs).
     pub batch: usize,
+    /// Adam step size.
     pub learning_rate: f64,
     /// Weight of the L2 pull towards the starting weights, added to the mean squared error.
     pub anchor: f64,
+    /// Seed of the SplitMix64 generator for the minibatch order.
     pub seed: u64,
 }
 

@@ -11,8 +11,10 @@ use crate::posture::pca::to_pca_vector;
 use crate::posture::Posture;
 use crate::sim::Simulator;
 
+/// Options of the bounded least-squares inverse (Stavness et al. 2012).
 #[derive(Debug, Clone)]
 pub struct QpOptions {
+    /// Threshold, iteration cap and the other settings shared with the feedback loop.
     pub reach: ReachOptions,
     /// L2 weight on the activations (cm² per activation²): picks the least-effort pattern among
     /// equivalent ones (Stavness et al.'s minimum-activation criterion).

@@ -46,7 +46,9 @@ pub struct TargetGenerator {
 /// A first guess.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct Guess {
+    /// The 6-D PCA coordinates of the guessed posture target.
     pub coords: [f64; K],
+    /// The guessed lip tube (cm², cm).
     pub lips: LipTube,
     /// Log-Hz RMS distance of the nearest table entry from the target (0: the table has it).
     pub nearest_log_rms: f64,

@@ -34,6 +34,7 @@ use crate::sim::Simulator;
 /// Physiological bounds of the lip tube (cm², cm): a closed-rounded /u/ 0.1 cm² to a wide /a/
 /// 6 cm², 0.5 cm (spread) to 2.5 cm (protruded) (Story, Titze & Hoffman 1996; Fant 1960).
 pub const LIP_AREA_CM2: (f64, f64) = (0.1, 6.0);
+/// Physiological bounds of the lip tube length (cm); see [`LIP_AREA_CM2`].
 pub const LIP_LENGTH_CM: (f64, f64) = (0.5, 2.5);
 
 /// Samples along the normalised length.
@@ -49,10 +50,12 @@ pub const CLOSURE_SPAN: f64 = 0.04;
 /// A target tract: sections glottis → lips (cm, cm²).
 #[derive(Debug, Clone)]
 pub struct TractTarget {
+    /// (length cm, area cm²) per section, glottis first.
     pub sections: Vec<(f64, f64)>,
 }
 
 impl TractTarget {
+    /// A target from its sections; errors with fewer than two, or a length ≤ 0 or area < 0.
     pub fn new(sections: Vec<(f64, f64)>) -> Result<TractTarget> {
         if sections.len() < 2 {
             return Err(GlossaError::Invalid(
@@ -70,6 +73,7 @@ impl TractTarget {
         Ok(TractTarget { sections })
     }
 
+    /// Total length of the target tract, cm.
     pub fn length_cm(&self) -> f64 {
         self.sections.iter().map(|s| s.0).sum()
     }
@@ -79,6 +83,7 @@ impl TractTarget {
         self.sections.iter().any(|s| s.1 <= AREA_FLOOR_CM2 * 1.0001)
     }
 
+    /// The target as an [`AreaFunction`].
     pub fn area_function(&self) -> Result<AreaFunction> {
         AreaFunction::from_cm(&self.sections)
     }
@@ -203,20 +208,27 @@ struct Eval {
 /// The result of a tract reach.
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct TractReach {
+    /// The 18 unit activations found, in [0, 1].
     pub activations: [f64; N_UNITS],
+    /// The lip tube found (cm², cm).
     pub lips: LipTube,
     /// The reached tract, lip tube included: [distance_from_glottis_cm, area_cm2] per section.
     pub area_function: Vec<[f64; 2]>,
+    /// Formants of the reached tract, Hz.
     pub formants_hz: Vec<f64>,
+    /// Formants of the target tract through the same tube model, Hz.
     pub target_formants_hz: Vec<f64>,
     /// RMS of ln(A_model / A_target) over the normalised length.
     pub log_area_rms: f64,
+    /// Final value of the objective J (module doc).
     pub objective: f64,
+    /// The reached 12-point posture, cm.
     pub posture: Posture,
     /// Gauss–Newton iterations (each one Jacobian and a line search).
     pub iterations: usize,
     /// Static solves in all (probes included).
     pub solves: usize,
+    /// Why the Gauss–Newton iteration stopped.
     pub stop_reason: StopReason,
     /// J after each accepted step (the start first).
     pub history: Vec<f64>,

@@ -29,6 +29,7 @@ pub struct Sample {
     pub variant: usize,
     /// The 12-point posture in the corpus's PCA order (tx1..tx11, jx, ty1..ty11, jy), cm.
     pub posture: [f64; 24],
+    /// The lip tube of this variant (cm², cm).
     pub lips: LipTube,
     /// F1–F4, Hz (0 where the tract has fewer resonances below 5 kHz).
     pub formants_hz: [f64; 4],

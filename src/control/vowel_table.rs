@@ -20,8 +20,11 @@ pub const TABLE_PATH: &str = "data/vowel-space/table.csv";
 /// The settings a table was sampled with.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct TableSettings {
+    /// Seed of the lip-tube sampler ([`sample_lips`]).
     pub seed: u64,
+    /// Number of postures sampled (corpus indices 0 .. n).
     pub n: u64,
+    /// Lip variants solved per posture.
     pub lips_per_posture: usize,
 }
 
