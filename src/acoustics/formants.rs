@@ -23,6 +23,16 @@ pub struct Formant {
     pub bandwidth_hz: f64,
 }
 
+/// The first `n` formant frequencies (Hz) of the tract with the default losses (fewer if fewer
+/// exist below [`FORMANT_MAX_HZ`]).
+pub fn formant_frequencies(af: &AreaFunction, n: usize) -> Vec<f64> {
+    formants(af, &TractOptions::default())
+        .iter()
+        .take(n)
+        .map(|f| f.freq_hz)
+        .collect()
+}
+
 /// F1–F4 (or as many as exist below [`FORMANT_MAX_HZ`]) of the tract's |U_lips/U_glottis|.
 pub fn formants(af: &AreaFunction, opts: &TractOptions) -> Vec<Formant> {
     formants_on(af, opts, FORMANT_GRID)

@@ -23,7 +23,7 @@ pub mod wav;
 
 pub use area::{AreaFunction, Section, AREA_FLOOR_CM2};
 pub use area_csv::{parse_area_csv, read_area_csv};
-pub use formants::{formants, Formant, FORMANT_MAX_HZ};
+pub use formants::{formant_frequencies, formants, Formant, FORMANT_MAX_HZ};
 pub use lips::{LipTable, LipTube, LIP_SECTION_CM};
 pub use losses::TractOptions;
 pub use synth::{synthesize, SynthParams};

@@ -90,7 +90,7 @@ pub fn bench_level(speaker: &Speaker, level: u32) -> Result<LevelBench> {
             contact: crate::system::build::ContactPair::ALL.to_vec(),
             ..Default::default()
         };
-        let mut sim = Simulator::new(model_arc(&sim), &opts);
+        let mut sim = Simulator::new(sim.model.clone(), &opts);
         time_statics(&mut sim, &rest, &pats)?
     };
     // Dynamics: settle at rest, then 200 ms of GGp = 0.3 at dt = 5 ms, with the semi-implicit
@@ -190,11 +190,6 @@ fn time_statics(
         }
     }
     Ok(t)
-}
-
-/// The simulator's model, shared.
-fn model_arc(sim: &Simulator) -> std::sync::Arc<Model> {
-    std::sync::Arc::clone(&sim.model)
 }
 
 /// The pattern the dynamic runs apply (GGp = 0.3) and its static equilibrium from rest, the

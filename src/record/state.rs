@@ -3,7 +3,7 @@
 use super::geometry::Scene;
 use super::{Field, Frame};
 use crate::acoustics::area3d::{neutral_lips, Walls};
-use crate::acoustics::{formants, AreaFunction, TractOptions, LIP_SECTION_CM};
+use crate::acoustics::{AreaFunction, LIP_SECTION_CM};
 use nalgebra::{Matrix3, Vector3};
 use rerun::Color;
 
@@ -128,11 +128,7 @@ pub fn tract(scene: &Scene, f: &Frame) -> std::result::Result<AreaFunction, Stri
 
 /// F1–F4 (Hz) of a tract.
 pub fn tract_formants(af: &AreaFunction) -> Vec<f64> {
-    formants(af, &TractOptions::default())
-        .iter()
-        .take(4)
-        .map(|f| f.freq_hz)
-        .collect()
+    crate::acoustics::formant_frequencies(af, 4)
 }
 
 #[cfg(test)]

@@ -9,7 +9,7 @@ use super::segments::Segment;
 use crate::acoustics::area3d::epg::Zone;
 use crate::acoustics::area3d::places::{narrowest, Place};
 use crate::acoustics::lpc::track_formants;
-use crate::acoustics::{formants, nearest_vowel, TractOptions};
+use crate::acoustics::{formant_frequencies, nearest_vowel};
 
 /// Half-width of the window analysed around a segment's middle, s (two 40 ms LPC frames).
 pub const MID_WINDOW_S: f64 = 0.04;
@@ -98,11 +98,7 @@ fn state_at(trace: &Trace, t: f64) -> &super::execute::TractState {
 
 /// F1–F3 of the tract's chain-matrix transfer function at the step nearest t (Hz).
 fn tract_formants(trace: &Trace, t: f64) -> Vec<f64> {
-    formants(&state_at(trace, t).area, &TractOptions::default())
-        .iter()
-        .take(3)
-        .map(|f| f.freq_hz)
-        .collect()
+    formant_frequencies(&state_at(trace, t).area, 3)
 }
 
 fn vowel_report(seg: &Segment, trace: &Trace, x: &[f64], fs: f64) -> VowelReport {

@@ -198,6 +198,15 @@ struct State {
     speech: Option<speak::Speech>,
 }
 
+impl State {
+    /// The recording in progress: its file and the frames written so far.
+    fn recording(&self) -> Option<(String, usize)> {
+        self.recorder
+            .as_ref()
+            .map(|r| (r.path().display().to_string(), r.frames()))
+    }
+}
+
 fn update(
     sim: &Simulator,
     st: &mut State,
@@ -231,10 +240,7 @@ fn update(
         acoustics: st.lips.as_ref().map(|l| analyse(sim, st, l)),
         qp: None,
         formant: None,
-        recording: st
-            .recorder
-            .as_ref()
-            .map(|r| (r.path().display().to_string(), r.frames())),
+        recording: st.recording(),
         speech: None,
     }
 }

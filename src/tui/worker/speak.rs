@@ -110,10 +110,7 @@ impl Speech {
             acoustics: None,
             qp: None,
             formant: None,
-            recording: st
-                .recorder
-                .as_ref()
-                .map(|r| (r.path().display().to_string(), r.frames())),
+            recording: st.recording(),
             speech: Some(frame),
         }
     }
