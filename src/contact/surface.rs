@@ -84,6 +84,30 @@ impl ContactSurface {
         c
     }
 
+    /// Signed distance of p to the wall's boundary in the vaulted frame (m; negative inside),
+    /// the measure [`ContactSurface::query`] uses for a penetration, extended to the free side.
+    pub fn signed_distance(&self, p: &Vector3<f64>) -> f64 {
+        let q = Vector2::new(p.x, p.y + self.vault_at(p.z).0);
+        let n = self.pts.len();
+        let mut dist = f64::INFINITY;
+        for i in 0..n {
+            let (a, b) = (self.pts[i], self.pts[(i + 1) % n]);
+            let e = b - a;
+            let len2 = e.norm_squared();
+            let t = if len2 > 0.0 {
+                ((q - a).dot(&e) / len2).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            dist = dist.min((q - a - e * t).norm());
+        }
+        if self.inside(&q) {
+            -dist
+        } else {
+            dist
+        }
+    }
+
     /// The penetration of p, if it lies inside the wall.
     pub fn query(&self, p: &Vector3<f64>) -> Option<Hit> {
         if !self.near(p) {
@@ -150,6 +174,16 @@ mod tests {
             Vector2::new(1.0, 0.0),
         ];
         ContactSurface::new(pts, 1.0, 0.0)
+    }
+
+    #[test]
+    fn signed_distance_agrees_with_the_penetration_and_extends_outside() {
+        let s = square();
+        let inside = Vector3::new(0.2, -0.03, 0.1);
+        let d = s.signed_distance(&inside);
+        assert!((d - s.query(&inside).unwrap().d).abs() < 1e-15);
+        assert!((s.signed_distance(&Vector3::new(0.0, 0.05, 0.0)) - 0.05).abs() < 1e-15);
+        assert!((s.signed_distance(&Vector3::new(1.3, 0.4, 0.0)) - 0.5).abs() < 1e-12);
     }
 
     #[test]

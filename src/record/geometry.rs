@@ -74,7 +74,7 @@ impl Scene {
         let v = m.speaker.hyoid.volume.max(0.1); // cm³
         let a = (v / 10.0).cbrt();
         Scene {
-            extractor: Extractor::from_mesh(&m.mesh),
+            extractor: Extractor::new(m),
             surface_nodes,
             triangles,
             nearest_unit: Vec::new(),

@@ -14,7 +14,7 @@ use crate::fem::tissue::TissueEffect;
 use crate::model::Model;
 use crate::muscle::effect::MuscleUnitEffect;
 use crate::muscle::units::{N_UNITS, UNIT_NAMES};
-use crate::speaker::anatomy::VelumLayer;
+use crate::speaker::anatomy::{Speaker, VelumLayer};
 use crate::system::points::PointKind;
 use nalgebra::{Vector2, Vector3};
 use std::sync::Arc;
@@ -241,16 +241,25 @@ fn surface_node_areas(mesh: &crate::speaker::mesh::HexMesh) -> Vec<f64> {
     area
 }
 
+/// A rigid wall of the speaker as a solid (polygon and vault in cm, as in the speaker file).
+fn wall_solid(sp: &Speaker, pts: &[[f64; 2]], vault: f64) -> ContactSurface {
+    let pts = pts
+        .iter()
+        .map(|p| Vector2::new(p[0], p[1]) * 0.01)
+        .collect();
+    ContactSurface::new(pts, sp.wall.oral_half_width * 0.01, vault * 0.01)
+}
+
+/// The hard palate and velum as the tongue–palate contact sees them (skull frame).
+pub fn palate_solid(sp: &Speaker) -> ContactSurface {
+    wall_solid(sp, &sp.contact.palate, sp.contact.palate_vault)
+}
+
 /// The contact effects of one pair: tongue surface nodes that are free to move (not riding on the
 /// jaw) against each rigid surface of the pair.
 pub fn contact_effects(model: &Model, pair: ContactPair) -> Vec<ContactEffect> {
     let sp = &model.speaker;
     let c = &sp.contact;
-    let to_m = |pts: &[[f64; 2]]| {
-        pts.iter()
-            .map(|p| Vector2::new(p[0], p[1]) * 0.01)
-            .collect::<Vec<_>>()
-    };
     let nodes: Vec<usize> = boundary_nodes(&model.mesh)
         .into_iter()
         .filter(|&n| !matches!(model.points.kind[n], PointKind::Jaw | PointKind::Fixed))
@@ -263,8 +272,7 @@ pub fn contact_effects(model: &Model, pair: ContactPair) -> Vec<ContactEffect> {
     let mut out = Vec::new();
     let mut add = |label: &str, pts: &[[f64; 2]], vault: f64, carrier: Option<Carrier>| {
         if let Some(carrier) = carrier {
-            let surface =
-                ContactSurface::new(to_m(pts), sp.wall.oral_half_width * 0.01, vault * 0.01);
+            let surface = wall_solid(sp, pts, vault);
             out.push(ContactEffect::new(
                 label,
                 nodes.clone(),

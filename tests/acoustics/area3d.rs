@@ -6,12 +6,14 @@ use glossa::acoustics::area3d::{
     cross_section, Extractor, Plane, Scratch, TongueSurface, Walls, N_PLANES,
 };
 use glossa::acoustics::{formants, LipTable, TractOptions};
+use glossa::contact::surface::ContactSurface;
 use glossa::model::Model;
 use glossa::muscle::units::N_UNITS;
 use glossa::sim::Simulator;
 use glossa::speaker::mesh::HexMesh;
 use glossa::system::build::ContactPair;
 use glossa::system::build::EffectOptions;
+use nalgebra::{Vector2, Vector3};
 
 use crate::common;
 use common::act;
@@ -21,6 +23,7 @@ fn extractor(mesh: &HexMesh, planes: usize) -> Extractor {
     Extractor {
         surface: TongueSurface::new(mesh),
         n_planes: planes,
+        roof: None,
     }
 }
 
@@ -36,6 +39,58 @@ fn straight_duct_exact_areas() {
         for (l, a) in t.sections_cm() {
             assert!((l - 0.25).abs() < 1e-9);
             assert!((a - exact).abs() < 0.01 * exact, "area {a} vs {exact}");
+        }
+    }
+}
+
+/// A flat tongue face whose corners touch a vaulted roof stands off it by the sagitta; when
+/// the roof solid is known, the face counts as contact and the section loses exactly the lens
+/// between face and vault, (4/3)·d·z_b³/hw². A face 1 mm below the roof keeps its air.
+#[test]
+fn a_face_whose_corners_touch_the_roof_closes_its_sagitta() {
+    let (h, hw, d, zb): (f64, f64, f64, f64) = (0.02, 0.015, 0.005, 0.006);
+    let w = Walls::straight_duct(0.10, h, hw, d);
+    let roof = ContactSurface::new(
+        vec![
+            Vector2::new(-0.01, h / 2.0),
+            Vector2::new(0.11, h / 2.0),
+            Vector2::new(0.11, 0.05),
+            Vector2::new(-0.01, 0.05),
+        ],
+        hw,
+        d,
+    );
+    let plane = Plane {
+        o: P2::new(0.04, 0.0),
+        t: P2::new(1.0, 0.0),
+        n: P2::new(0.0, 1.0),
+    };
+    let lens = 4.0 / 3.0 * d * zb.powi(3) / (hw * hw);
+    for (drop, closes) in [(0.0, true), (0.001, false)] {
+        let top = h / 2.0 - d * (zb / hw).powi(2) - drop;
+        let mut mesh =
+            glossa::system::rig::box_mesh([0.02, top + h / 2.0, 2.0 * zb], [2, 1, 1], 0.0);
+        for p in &mut mesh.nodes {
+            *p += Vector3::new(0.03, -h / 2.0, -zb);
+        }
+        let surf = TongueSurface::new(&mesh);
+        let on_roof = surf.on_roof(&mesh.nodes, &roof);
+        let area = |flags: &[bool]| {
+            let mut segs = Vec::new();
+            surf.cut_plane_marked(&mesh.nodes, &plane.o, &plane.t, &plane.n, flags, &mut segs);
+            cross_section(&w, &plane, &segs, &mut Scratch::default()).area
+        };
+        let (plain, marked) = (area(&[]), area(&on_roof));
+        if closes {
+            // Air only beside the box, from the vaulted roof to the floor.
+            let beside = 2.0 * (h * (hw - zb) - d / (3.0 * hw * hw) * (hw.powi(3) - zb.powi(3)));
+            assert!((marked - beside).abs() < 1e-12, "{marked} vs {beside}");
+            assert!(
+                plain - marked > 0.8 * lens,
+                "{plain} − {marked} vs lens {lens}"
+            );
+        } else {
+            assert_eq!(plain, marked, "drop {drop}");
         }
     }
 }

@@ -12,6 +12,7 @@ fn extractor(mesh: &HexMesh, planes: usize) -> Extractor {
     Extractor {
         surface: TongueSurface::new(mesh),
         n_planes: planes,
+        roof: None,
     }
 }
 

@@ -251,6 +251,78 @@ fn alveolar_closure_seals_the_tract() {
     assert!(t.epg.zone_count(Zone::Alveolar).0 > 0);
 }
 
+/// A palatal closure (a ≤ 0.7): the transverse muscles bunch the dorsum into the vault while
+/// the jaw closes.
+const PALATAL_SEAL: &str =
+    "GGp=0.644,SG=0.222,SLa=0.031,Vm=0.089,Ta=0.7,Tm=0.7,Tp=0.7,GH=0.7,MH=0.69,JO=0.009,JC=0.565";
+
+/// The sealed length at the palate and the full EPG rows of the palatal zone, at mesh `level`,
+/// with or without the rule that a face whose corners all touch the roof is contact.
+fn palatal_seal_at(level: u32, roof_faces: bool) -> (f64, Vec<usize>) {
+    let model = Model::build(Speaker::default_speaker(), level).expect("model");
+    let opts = EffectOptions {
+        contact: ContactPair::ALL.to_vec(),
+        ..Default::default()
+    };
+    let mut sim = Simulator::new(model, &opts);
+    let st = sim
+        .equilibrate(&parse_activations(PALATAL_SEAL).unwrap(), 0.0)
+        .unwrap();
+    assert!(st.converged, "level {level}: {st:?}");
+    let mut ext = Extractor::new(&sim.model);
+    if !roof_faces {
+        ext.roof = None;
+    }
+    let tract = ext.extract_sim(&sim).unwrap();
+    let cs = constrictions(&tract, &Landmarks::new(&sim.model.speaker));
+    let palatal = cs.iter().find(|c| c.place == Place::Palatal).unwrap();
+    let epg = Palate::new(&sim.model.speaker).frame(&ext.surface, &sim.positions());
+    let rows: Vec<usize> = epg
+        .full_rows()
+        .into_iter()
+        .filter(|&r| Zone::of_row(r) == Zone::Palatal)
+        .collect();
+    eprintln!(
+        "level {level}, roof faces {roof_faces}: {}\n{}",
+        cs.iter()
+            .map(|c| format!(
+                "{} {:.3} cm² (closed {:.2})",
+                c.place.name(),
+                c.min_area_cm2,
+                c.closed_cm
+            ))
+            .collect::<Vec<_>>()
+            .join(", "),
+        epg.palatogram()
+    );
+    (palatal.closed_cm, rows)
+}
+
+/// Palatal closure: the dorsum seals the hard-palate section over more than 0.5 cm with whole
+/// rows of the palatal EPG zone touched. At level 1 the flat faces between dorsal nodes pressed
+/// into the vault stand off it by their sagitta (0.5–1.2 mm), more than a chord's contact gap,
+/// and seal it over less than 0.5 cm; the level-2 mesh, whose faces are half as wide, seals
+/// the palate for the same activations by chords alone, as level 1 does once a face whose
+/// corners all touch the roof counts as contact.
+#[test]
+fn palatal_closure_seals_the_hard_palate_across_its_width() {
+    let (closed, rows) = palatal_seal_at(1, true);
+    assert!(
+        closed >= 0.5 && !rows.is_empty(),
+        "{closed} cm, rows {rows:?}"
+    );
+    let (chords_only, _) = palatal_seal_at(1, false);
+    assert!(
+        chords_only < 0.5,
+        "the level-1 faces alone leave a film: {chords_only} cm"
+    );
+    let (fine, fine_rows) = palatal_seal_at(2, false);
+    assert!(
+        fine >= 0.5 && !fine_rows.is_empty(),
+        "level 2: {fine} cm, rows {fine_rows:?}"
+    );
+}
+
 /// Styloglossus pulls the tongue back and up toward the styloid process, as anatomy says: the
 /// tongue points move back and the dorsum's top rises toward the velum.
 #[test]
@@ -277,22 +349,24 @@ fn articulating_with(opts: EffectOptions) -> Simulator {
     Simulator::new(Model::build(sp, 1).expect("model"), &opts)
 }
 
-/// Steps `pattern(t)` from rest at dt for `duration`, asserting every step converges with a
+/// Steps `pattern(t)` from the static equilibrium under `start` (rest: zero) at dt for
+/// `duration`, asserting every step converges with a
 /// finite state, bounded kinetic energy and contact penetration under 0.1 mm (a soft velum
-/// under 5 mm); returns the narrowest velar section at each step.
+/// under 5 mm); returns the narrowest section at `place` at each step.
 fn run_checked(
     sim: &mut Simulator,
     dt: f64,
     duration: f64,
+    place: Place,
+    start: &[f64; 18],
     pattern: &dyn Fn(f64) -> [f64; 18],
 ) -> Vec<glossa::acoustics::area3d::places::Constriction> {
-    let zero = [0.0; 18];
     sim.q = sim.rest_q();
-    sim.equilibrate(&zero, 0.0).unwrap();
+    sim.equilibrate(start, 0.0).unwrap();
     let ext = Extractor::new(&sim.model);
     let lm = Landmarks::new(&sim.model.speaker);
     let mut st = sim.start_dynamic(&pattern(0.0), 0.0).unwrap();
-    let mut velar = Vec::new();
+    let mut at = Vec::new();
     for k in 0..(duration / dt).round() as usize {
         let a = pattern((k + 1) as f64 * dt);
         sim.step(&mut st, &a, dt)
@@ -319,9 +393,9 @@ fn run_checked(
         }
         let tract = ext.extract_sim(sim).unwrap();
         let cs = constrictions(&tract, &lm);
-        velar.push(cs.into_iter().find(|c| c.place == Place::Velar).unwrap());
+        at.push(cs.into_iter().find(|c| c.place == place).unwrap());
     }
-    velar
+    at
 }
 
 /// `pattern` switched on at t = 0 for `hold` s, then off for 0.2 s, at dt = 5 ms (checked as
@@ -330,9 +404,10 @@ fn hold_then_release(
     sim: &mut Simulator,
     pattern: &str,
     hold: f64,
+    place: Place,
 ) -> Vec<glossa::acoustics::area3d::places::Constriction> {
     let on = parse_activations(pattern).unwrap();
-    run_checked(sim, 0.005, hold + 0.2, &|t| {
+    run_checked(sim, 0.005, hold + 0.2, place, &[0.0; 18], &|t| {
         if t <= hold {
             on
         } else {
@@ -350,7 +425,7 @@ const VELAR_CLOSURE: &str =
 #[test]
 fn velar_closure_held_and_released_at_5_ms() {
     let mut sim = with_velum(VelumLayer::Rigid);
-    let velar = hold_then_release(&mut sim, VELAR_CLOSURE, 0.2);
+    let velar = hold_then_release(&mut sim, VELAR_CLOSURE, 0.2, Place::Velar);
     let held = velar[20..40]
         .iter()
         .map(|c| c.min_area_cm2)
@@ -358,6 +433,34 @@ fn velar_closure_held_and_released_at_5_ms() {
     let end = velar.last().unwrap().min_area_cm2;
     eprintln!("velar section: held {held:.3} cm², 0.2 s after release {end:.3} cm²");
     assert!(held <= 0.05, "{held}");
+    assert!(end > 1.0, "{end}");
+}
+
+/// The palatal seal held dynamically at dt = 5 ms from its static equilibrium, then released
+/// as muscles deactivate (a linear fall over 30 ms): sealed over at least 0.5 cm through the
+/// hold and open 0.2 s after release. (From rest the dynamics settle on another equilibrium,
+/// 0.08 cm² open, which a static solve started there keeps; an instantaneous release inverts
+/// an element within 1 ms even at eight step halvings.)
+#[test]
+fn palatal_seal_held_and_released_at_5_ms() {
+    let mut sim = articulating();
+    let on = parse_activations(PALATAL_SEAL).unwrap();
+    let (hold, fall) = (0.2, 0.03);
+    let palatal = run_checked(&mut sim, 0.005, hold + 0.2, Place::Palatal, &on, &|t| {
+        let w = if t <= hold {
+            1.0
+        } else {
+            (1.0 - (t - hold) / fall).max(0.0)
+        };
+        on.map(|a| a * w)
+    });
+    let held = palatal[..40]
+        .iter()
+        .map(|c| c.closed_cm)
+        .fold(f64::MAX, f64::min);
+    let end = palatal.last().unwrap().min_area_cm2;
+    eprintln!("palate: closed over ≥ {held:.2} cm while held, 0.2 s after release {end:.3} cm²");
+    assert!(held >= 0.5, "{held}");
     assert!(end > 1.0, "{end}");
 }
 
@@ -409,7 +512,7 @@ fn velar_closure_on_the_soft_velum() {
 #[test]
 fn velar_closure_on_the_soft_velum_held_and_released_at_5_ms() {
     let mut sim = with_soft_velum();
-    let velar = hold_then_release(&mut sim, VELAR_SEAL, 0.3);
+    let velar = hold_then_release(&mut sim, VELAR_SEAL, 0.3, Place::Velar);
     // Sealed over at least 0.5 cm through the last 0.1 s of the hold.
     let held = velar[40..60]
         .iter()
@@ -437,7 +540,7 @@ fn all_units_fully_active_with_contact_stay_stable() {
     let st = sim.equilibrate(&all, 0.0).unwrap();
     assert!(st.converged, "{st:?}");
     let stat = sim.posture();
-    run_checked(&mut sim, 0.005, 0.3, &|_| all);
+    run_checked(&mut sim, 0.005, 0.3, Place::Velar, &[0.0; 18], &|_| all);
     let d = sim.posture().max_distance(&stat);
     eprintln!("all units: 300 ms dynamic end {d:.4} cm from static");
     assert!(d < 0.1, "{d}");
@@ -534,5 +637,5 @@ fn strong_pattern_with_contact_steps_at_2_ms() {
          Tp=0.7,MH=0.7,JO=0.33,JC=0.0589",
     )
     .unwrap();
-    run_checked(&mut sim, 0.002, 0.1, &|_| o);
+    run_checked(&mut sim, 0.002, 0.1, Place::Velar, &[0.0; 18], &|_| o);
 }

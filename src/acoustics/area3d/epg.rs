@@ -14,7 +14,9 @@
 use super::geom::P2;
 use super::tongue::TongueSurface;
 use super::walls::arch_half_width;
+use crate::contact::surface::ContactSurface;
 use crate::speaker::anatomy::Speaker;
+use crate::system::build::palate_solid;
 use nalgebra::Vector3;
 
 /// Rows of the Reading palate, front (1) to back (8).
@@ -68,6 +70,9 @@ pub struct Electrode {
 pub struct Palate {
     /// Electrodes row by row, front first.
     pub electrodes: Vec<Electrode>,
+    /// The palate solid of the contact: an electrode over a tongue triangle lying on it is
+    /// touched ([`super::tongue::TongueSurface::on_roof`]), as the area function counts it.
+    pub roof: ContactSurface,
 }
 
 /// One EPG frame: which electrodes the tongue touches.
@@ -111,7 +116,10 @@ impl Palate {
                 });
             }
         }
-        Palate { electrodes }
+        Palate {
+            electrodes,
+            roof: palate_solid(sp),
+        }
     }
 
     /// The frame for tongue node positions `x` (mesh nodes first, as `Simulator::positions`).
@@ -119,8 +127,9 @@ impl Palate {
         let mut rows: Vec<Vec<bool>> = (1..=ROWS)
             .map(|r| Vec::with_capacity(if r == 1 { 6 } else { 8 }))
             .collect();
+        let on_roof = surface.on_roof(x, &self.roof);
         for e in &self.electrodes {
-            rows[e.row - 1].push(touches(surface, x, &e.at));
+            rows[e.row - 1].push(touches(surface, x, &on_roof, &e.at));
         }
         Frame { rows }
     }
@@ -146,13 +155,23 @@ fn roof_height(roof: &[P2], x: f64) -> f64 {
 }
 
 /// Whether the tongue surface reaches within [`CONTACT_CM`] below the electrode at `e` on the
-/// vertical line through it, or encloses it.
-fn touches(surface: &TongueSurface, x: &[Vector3<f64>], e: &Vector3<f64>) -> bool {
+/// vertical line through it, lies there on a triangle whose corners touch the roof
+/// (`on_roof`, per triangle), or encloses it.
+fn touches(
+    surface: &TongueSurface,
+    x: &[Vector3<f64>],
+    on_roof: &[bool],
+    e: &Vector3<f64>,
+) -> bool {
     let reach = e.y - CONTACT_CM * 0.01;
     let mut above = 0u32;
-    for tri in &surface.triangles {
+    for (k, tri) in surface.triangles.iter().enumerate() {
+        let on = on_roof.get(k).copied().unwrap_or(false);
         let (a, b, c) = (x[tri[0]], x[tri[1]], x[tri[2]]);
         if let Some(y) = vertical_hit(&a, &b, &c, e.x, e.z) {
+            if on && y < e.y {
+                return true;
+            }
             if y >= e.y {
                 above += 1;
             } else if y >= reach {
@@ -296,8 +315,8 @@ mod tests {
         let s = TongueSurface {
             triangles: vec![[0, 1, 2], [0, 2, 3]],
         };
-        assert!(!touches(&s, &at(0.017), &e)); // 1 mm below: no contact
-        assert!(touches(&s, &at(0.0178), &e)); // 0.2 mm below: contact
-        assert!(touches(&s, &at(0.0185), &e)); // 0.5 mm above (one crossing above): inside
+        assert!(!touches(&s, &at(0.017), &[], &e)); // 1 mm below: no contact
+        assert!(touches(&s, &at(0.0178), &[], &e)); // 0.2 mm below: contact
+        assert!(touches(&s, &at(0.0185), &[], &e)); // 0.5 mm above (one crossing above): inside
     }
 }

@@ -22,9 +22,11 @@ pub use walls::Walls;
 
 use super::area::{AreaFunction, Section, AREA_FLOOR_CM2};
 use super::lips::{LipTube, LIP_SECTION_CM};
+use crate::contact::surface::ContactSurface;
 use crate::error::{GlossaError, Result};
 use crate::model::Model;
 use crate::sim::Simulator;
+use crate::system::build::palate_solid;
 use geom::{left, P2};
 use nalgebra::Vector3;
 
@@ -102,19 +104,34 @@ pub struct Extractor {
     pub surface: TongueSurface,
     /// Number of grid planes (sections).
     pub n_planes: usize,
+    /// The hard palate and velum as the contact sees them: a surface triangle whose corners
+    /// all touch it is contact ([`TongueSurface::on_roof`]); `None` measures chords only.
+    pub roof: Option<ContactSurface>,
 }
 
 impl Extractor {
-    /// For a model's tongue mesh, [`N_PLANES`] planes.
+    /// For a model's tongue mesh and its speaker's roof, [`N_PLANES`] planes.
     pub fn new(model: &Model) -> Extractor {
-        Extractor::from_mesh(&model.mesh)
+        Extractor {
+            roof: Some(palate_solid(&model.speaker)),
+            ..Extractor::from_mesh(&model.mesh)
+        }
     }
 
-    /// From the tongue mesh alone (what a recording's writer thread has of the model).
+    /// From the tongue mesh alone: contact only where a chord closes (no roof solid).
     pub fn from_mesh(mesh: &crate::speaker::mesh::HexMesh) -> Extractor {
         Extractor {
             surface: TongueSurface::new(mesh),
             n_planes: N_PLANES,
+            roof: None,
+        }
+    }
+
+    /// Per surface triangle, whether it lies on the roof (empty without a roof solid).
+    pub fn on_roof(&self, x: &[Vector3<f64>]) -> Vec<bool> {
+        match &self.roof {
+            Some(roof) => self.surface.on_roof(x, roof),
+            None => Vec::new(),
         }
     }
 
@@ -132,6 +149,7 @@ impl Extractor {
             )));
         }
         let dl = len / self.n_planes as f64;
+        let on_roof = self.on_roof(x);
         let mut scratch = section::Scratch::default();
         let mut planes = Vec::with_capacity(self.n_planes);
         for i in 0..self.n_planes {
@@ -143,7 +161,7 @@ impl Extractor {
                 n: left(&t),
             };
             self.surface
-                .cut_plane(x, &plane.o, &plane.t, &plane.n, &mut segs);
+                .cut_plane_marked(x, &plane.o, &plane.t, &plane.n, &on_roof, &mut segs);
             let mut section = cross_section(walls, &plane, &segs, &mut scratch);
             if section.missed {
                 // No upper wall on this plane's line (can happen only at the tract's ends):

@@ -52,6 +52,12 @@ const MAX_STEP: f64 = 0.002;
 /// same threshold marks an EPG electrode as touched ([`super::epg`]), so a palatogram and the
 /// area function agree on where the tongue meets the roof.
 pub const CONTACT_GAP: f64 = 0.0005;
+/// The largest air chord (m) under a tongue face whose corners all touch the roof that still
+/// counts as contact: the face's sagitta against the roof, h²κ/8, for level-1 faces (h up to
+/// ≈ 1.2 cm) under the vault (κ ≈ 0.5 cm⁻¹) and the arched midsagittal palate, with margin.
+/// A longer chord under such a face is air against another wall (e.g. the pharyngeal wall
+/// beside the velum).
+pub const ROOF_STANDOFF: f64 = 0.002;
 const G: f64 = 0.288_675_134_594_812_9; // 1/(2√3): 2-point Gauss abscissa on [-1/2, 1/2]
 
 struct Ctx<'a> {
@@ -206,6 +212,7 @@ impl Ctx<'_> {
     fn chord_among<'s>(&self, z: f64, segs: impl Iterator<Item = &'s Seg>) -> (f64, f64) {
         let vh = self.wall_v(z);
         let mut lo = vh - self.walls.max_depth;
+        let mut lo_on_roof = false;
         let mut above = 0u32;
         for s in segs {
             if (s.a[1] <= z) != (s.b[1] <= z) {
@@ -214,10 +221,13 @@ impl Ctx<'_> {
                     above += 1;
                 } else if v > lo {
                     lo = v;
+                    lo_on_roof = s.on_roof;
                 }
             }
         }
-        if above % 2 == 1 {
+        // Inside the tongue, or under a face whose corners all touch the roof, within the
+        // face's stand-off: contact.
+        if above % 2 == 1 || (lo_on_roof && vh - lo <= ROOF_STANDOFF) {
             return (0.0, vh);
         }
         // Floors below the midsagittal wall point: a shifted (vaulted or rounded) wall that has

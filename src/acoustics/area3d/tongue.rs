@@ -2,6 +2,8 @@
 //! cuts by planes: a grid plane gives segments in the plane's (v, z) coordinates, the
 //! midsagittal plane z = 0 gives the tongue contour in (x, y).
 use super::geom::P2;
+use super::section::CONTACT_GAP;
+use crate::contact::surface::ContactSurface;
 use crate::speaker::mesh::HexMesh;
 use nalgebra::Vector3;
 
@@ -21,6 +23,8 @@ pub struct Seg {
     pub a: [f64; 2],
     /// (v, z) of the other end (m).
     pub b: [f64; 2],
+    /// The segment lies on a triangle in contact with the roof ([`TongueSurface::on_roof`]).
+    pub on_roof: bool,
 }
 
 impl TongueSurface {
@@ -38,16 +42,44 @@ impl TongueSurface {
     /// (v, z) = ((p − o)·n, p.z). A vertex exactly on the plane counts as on the positive side
     /// (simulation of simplicity), so every cut polygon closes.
     pub fn cut_plane(&self, x: &[Vector3<f64>], o: &P2, t: &P2, n: &P2, out: &mut Vec<Seg>) {
+        self.cut_plane_marked(x, o, t, n, &[], out);
+    }
+
+    /// [`TongueSurface::cut_plane`], each segment marked when its triangle is flagged in
+    /// `on_roof` (one flag per triangle, or empty for none).
+    pub fn cut_plane_marked(
+        &self,
+        x: &[Vector3<f64>],
+        o: &P2,
+        t: &P2,
+        n: &P2,
+        on_roof: &[bool],
+        out: &mut Vec<Seg>,
+    ) {
         out.clear();
         let d = |p: &Vector3<f64>| (p.x - o.x) * t.x + (p.y - o.y) * t.y;
         let vz = |p: &Vector3<f64>| [(p.x - o.x) * n.x + (p.y - o.y) * n.y, p.z];
-        cut(&self.triangles, x, d, vz, out);
+        cut(&self.triangles, x, d, vz, on_roof, out);
     }
 
     /// Cut by the midsagittal plane z = 0: segments in (x, y).
     pub fn cut_midsagittal(&self, x: &[Vector3<f64>], out: &mut Vec<Seg>) {
         out.clear();
-        cut(&self.triangles, x, |p| p.z, |p| [p.x, p.y], out);
+        cut(&self.triangles, x, |p| p.z, |p| [p.x, p.y], &[], out);
+    }
+
+    /// Per triangle: all three corners lie within [`CONTACT_GAP`] of the roof solid (or inside
+    /// it). The flat face between nodes pressed against the vaulted palate stands off it by the
+    /// sagitta (up to ≈ 1 mm at level 1, more than the gap); the tissue it discretises lies on
+    /// the roof, as the finer mesh, whose faces do reach it, shows for the same activations.
+    pub fn on_roof(&self, x: &[Vector3<f64>], roof: &ContactSurface) -> Vec<bool> {
+        let mut near: Vec<Option<bool>> = vec![None; x.len()];
+        let mut touches =
+            |i: usize| *near[i].get_or_insert_with(|| roof.signed_distance(&x[i]) <= CONTACT_GAP);
+        self.triangles
+            .iter()
+            .map(|t| touches(t[0]) && touches(t[1]) && touches(t[2]))
+            .collect()
     }
 }
 
@@ -59,10 +91,11 @@ fn cut(
     x: &[Vector3<f64>],
     d: impl Fn(&Vector3<f64>) -> f64,
     coords: impl Fn(&Vector3<f64>) -> [f64; 2],
+    on_roof: &[bool],
     out: &mut Vec<Seg>,
 ) {
     let ds: Vec<f64> = x.iter().map(d).collect();
-    for tri in tris {
+    for (ti, tri) in tris.iter().enumerate() {
         let s = [ds[tri[0]], ds[tri[1]], ds[tri[2]]];
         let pos = [s[0] >= 0.0, s[1] >= 0.0, s[2] >= 0.0];
         if pos[0] == pos[1] && pos[1] == pos[2] {
@@ -82,6 +115,7 @@ fn cut(
         out.push(Seg {
             a: ends[0],
             b: ends[1],
+            on_roof: on_roof.get(ti).copied().unwrap_or(false),
         });
     }
 }
