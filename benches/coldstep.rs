@@ -14,9 +14,9 @@ fn minflt() -> i64 {
 fn main() {
     for _ in 0..3 {
         let mut s = Simulator::new(Model::default_model(1).unwrap(), &EffectOptions::default());
-        s.q = s.rest_q();
+        s.reset_to_rest();
         s.equilibrate(&[0.0; N_UNITS], 0.0).unwrap();
-        s.stepping = StepOptions::semi_implicit();
+        s.set_step_options(StepOptions::semi_implicit());
         let mut a = [0.0; N_UNITS];
         a[2] = 0.3;
         let mut st = s.start_dynamic(&a, 0.0).unwrap();

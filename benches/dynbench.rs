@@ -16,10 +16,10 @@ fn main() {
     s.equilibrate(&a, 0.0).unwrap();
     let stat = s.posture();
     for (lagged, maxn) in [(false, 8), (true, 8), (true, 1), (false, 1)] {
-        s.q = s.rest_q();
+        s.reset_to_rest();
         s.equilibrate(&[0.0; N_UNITS], 0.0).unwrap();
-        s.stepping.lagged = lagged;
-        s.stepping.max_newton = maxn;
+        s.step_options_mut().lagged = lagged;
+        s.step_options_mut().max_newton = maxn;
         let mut st = s.start_dynamic(&a, 0.0).unwrap();
         let t = Instant::now();
         let (mut it, mut fa) = (0, 0);

@@ -49,15 +49,15 @@ fn main() {
         if rows.as_ref().is_some_and(|r| !r.contains(&row)) {
             continue;
         }
-        s.q = s.rest_q();
+        s.reset_to_rest();
         s.equilibrate(&[0.0; N_UNITS], 0.0).unwrap();
         let d0 = s.posture().max_distance(&stat);
-        s.stepping.lagged = lagged;
-        s.stepping.max_newton = maxn;
-        s.stepping.integrator = integ;
-        s.stepping.secant_tol = tol;
+        s.step_options_mut().lagged = lagged;
+        s.step_options_mut().max_newton = maxn;
+        s.step_options_mut().integrator = integ;
+        s.step_options_mut().secant_tol = tol;
         if let Ok(v) = std::env::var("RENEWED_ITERATIONS") {
-            s.stepping.renewed_iterations = v.parse().unwrap();
+            s.step_options_mut().renewed_iterations = v.parse().unwrap();
         }
         let mut st = s.start_dynamic(&a, 0.0).unwrap();
         let t = Instant::now();

@@ -24,7 +24,7 @@ fn main() {
         let mut a = [0.0; N_UNITS];
         s.equilibrate(&a, 0.0).unwrap();
         a[2] = 0.3;
-        s.stepping = StepOptions::semi_implicit();
+        s.set_step_options(StepOptions::semi_implicit());
         let mut st = s.start_dynamic(&a, 0.0).unwrap();
         for _ in 0..n {
             s.step(&mut st, &a, 0.005).unwrap();
@@ -35,18 +35,18 @@ fn main() {
     let mut a = [0.0; N_UNITS];
     a[2] = 0.2;
     s.equilibrate(&a, 0.0).unwrap();
-    let q = s.q.clone();
-    let mut ev = s.system.new_eval();
+    let q = s.q().to_vec();
+    let mut ev = s.new_eval();
     if mode == "check" {
         for _ in 0..n {
-            s.system.check(&q, &a, 0.0).unwrap();
+            s.check(&q, &a, 0.0).unwrap();
         }
         println!("check x{n}");
         return;
     }
     let want_k = mode == "tangent";
     for _ in 0..n {
-        s.system.evaluate(&q, &a, 0.0, want_k, &mut ev).unwrap();
+        s.evaluate(&q, &a, 0.0, want_k, &mut ev).unwrap();
     }
     println!("{mode} x{n}: energy {:.6e}", ev.energy);
 }

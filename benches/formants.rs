@@ -33,7 +33,7 @@ fn targets() -> Vec<(String, Vec<f64>, Option<&'static str>)> {
         t.push((format!("/{}/ F1–F3", v.vowel), vec![v.f1, v.f2, v.f3], None));
     }
     let mut sim = reach_simulator([true; N_UNITS], None).expect("simulator");
-    let ext = Extractor::new(&sim.model);
+    let ext = Extractor::new(sim.model());
     for i in [3, 8, 9, 20, 33] {
         if let Some(s) = sample_posture(&mut sim, &ext, 12, i, 1)
             .into_iter()
@@ -80,8 +80,8 @@ fn main() {
     let mut sim = reach_simulator([true; N_UNITS], None).expect("simulator");
     let zero = [0.0; N_UNITS];
     settle(&mut sim, &zero, &zero).expect("rest");
-    let rest = sim.q.clone();
-    let ext = Extractor::new(&sim.model);
+    let rest = sim.q().to_vec();
+    let ext = Extractor::new(sim.model());
     let plan = Plan {
         pm: &pm,
         generator: &generator,

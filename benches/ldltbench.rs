@@ -24,23 +24,23 @@ fn main() {
     let mut a = [0.0; N_UNITS];
     a[2] = 0.2;
     s.equilibrate(&a, 0.0).unwrap();
-    let q = s.q.clone();
-    let mut ev = s.system.new_eval();
-    s.system.evaluate(&q, &a, 0.0, true, &mut ev).unwrap();
+    let q = s.q().to_vec();
+    let mut ev = s.new_eval();
+    s.evaluate(&q, &a, 0.0, true, &mut ev).unwrap();
     let (pn, pcol, prow) = (
-        s.system.pattern.n,
-        s.system.pattern.col_ptr.clone(),
-        s.system.pattern.row_idx.clone(),
+        s.system().pattern.n,
+        s.system().pattern.col_ptr.clone(),
+        s.system().pattern.row_idx.clone(),
     );
     let vals: Vec<f64> = ev.kf.iter().zip(&ev.ko).map(|(a, b)| a + b).collect();
     let t = Instant::now();
     for _ in 0..20 {
-        s.system.evaluate(&q, &a, 0.0, true, &mut ev).unwrap();
+        s.evaluate(&q, &a, 0.0, true, &mut ev).unwrap();
     }
     println!("eval+K {:.3} ms", t.elapsed().as_secs_f64() * 1e3 / 20.0);
     let t = Instant::now();
     for _ in 0..100 {
-        s.system.evaluate(&q, &a, 0.0, false, &mut ev).unwrap();
+        s.evaluate(&q, &a, 0.0, false, &mut ev).unwrap();
     }
     println!(
         "eval forces {:.3} ms",

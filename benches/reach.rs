@@ -59,7 +59,7 @@ fn main() {
     println!("|---|---|---|---|---|---|");
     for (name, enabled) in sets {
         let mut sim = simulator();
-        let ext = Extractor::new(&sim.model);
+        let ext = Extractor::new(sim.model());
         let seeds = seed_patterns()
             .into_iter()
             .map(|s| std::array::from_fn(|u| if enabled[u] { s[u] } else { 0.0 }))

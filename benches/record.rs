@@ -68,7 +68,7 @@ struct Run {
 fn run(sim: &mut Simulator, rest: &[f64], steps: usize, rec: Option<&RecordOptions>) -> Run {
     let path = std::env::temp_dir().join(format!("glossa-bench-{}.rrd", std::process::id()));
     let act = parse_activations("GGp=0.2,MH=0.1").unwrap();
-    sim.q = rest.to_vec();
+    sim.set_q(rest);
     let c0 = process_cpu_s();
     let t0 = Instant::now();
     let mut r = rec.map(|o| Recorder::create(&path, sim, o).unwrap());
@@ -101,14 +101,14 @@ fn main() {
     glossa::record::warm_up();
     let mut sim = Simulator::new(Model::default_model(1).unwrap(), &EffectOptions::default());
     sim.equilibrate(&[0.0; N_UNITS], 0.0).unwrap();
-    let rest = sim.q.clone();
+    let rest = sim.q().to_vec();
     let only = args.first().map(String::as_str);
     for (name, lagged, max_newton) in [("lagged", true, 1), ("exact", false, 8)] {
         if only.is_some_and(|o| o != name) {
             continue;
         }
-        sim.stepping.lagged = lagged;
-        sim.stepping.max_newton = max_newton;
+        sim.step_options_mut().lagged = lagged;
+        sim.step_options_mut().max_newton = max_newton;
         for (label, acoustics) in [
             ("auto", Acoustics::Auto),
             ("off", Acoustics::Off),

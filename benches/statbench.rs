@@ -14,7 +14,7 @@ fn main() {
     let level: u32 = env("LEVEL").unwrap_or(1);
     let m = Model::default_model(level).unwrap();
     let mut s = Simulator::new(m, &EffectOptions::default());
-    let qn = &mut s.statics.quasi_newton;
+    let qn = s.quasi_newton_mut();
     if let Some(v) = env("MEMORY") {
         qn.memory = v;
     }
@@ -29,13 +29,13 @@ fn main() {
     }
     let modes = std::env::var("MODES").unwrap_or_else(|_| "exact,cold,warm".into());
     for mode in modes.split(',') {
-        s.newton.lagged = mode != "exact";
-        s.statics.quasi_newton.rest_cache = mode == "warm";
-        s.statics.clear_rest_cache();
+        s.newton_options_mut().lagged = mode != "exact";
+        s.quasi_newton_mut().rest_cache = mode == "warm";
+        s.clear_rest_cache();
         let (mut it, mut fa, mut ev, mut ms, mut worst) = (0, 0, 0u64, 0.0, 0usize);
         for a in bench_patterns() {
-            s.q = s.rest_q();
-            s.system.reset_stats();
+            s.reset_to_rest();
+            s.reset_stats();
             let st = s
                 .equilibrate(&a, 0.0)
                 .unwrap_or_else(|e| panic!("{a:?}: {e}"));

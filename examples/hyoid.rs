@@ -10,7 +10,7 @@ fn main() {
     let rest = s.snapshot(0.0, &[0.0; N_UNITS]).hyoid_cm;
     for u in ["HG", "GH", "JO"] {
         let a = parse_activations(&format!("{u}=1")).unwrap();
-        s.q = s.rest_q();
+        s.reset_to_rest();
         s.equilibrate(&a, 0.0).unwrap();
         let h = s.snapshot(0.0, &a).hyoid_cm;
         let d = ((h[0] - rest[0]).powi(2) + (h[1] - rest[1]).powi(2)).sqrt();

@@ -150,7 +150,7 @@ fn main() {
             .is_none_or(|o| o.split(',').any(|n| n == s.name))
     }) {
         let mut sim = simulator();
-        let ext = Extractor::new(&sim.model);
+        let ext = Extractor::new(sim.model());
         let target = TractTarget::new(src.tract.clone()).unwrap();
         let opts = TractReachOptions {
             a_max: A_MAX,
@@ -160,14 +160,14 @@ fn main() {
         };
         let r = reach_tract(&mut sim, &ext, &target, &opts).unwrap();
         let tract = ext.extract_sim(&sim).unwrap();
-        let lm = Landmarks::new(&sim.model.speaker);
+        let lm = Landmarks::new(&sim.model().speaker);
         let cs = constrictions(&tract, &lm);
         let narrow = cs
             .iter()
             .filter(|c| c.place != Place::Larynx)
             .min_by(|a, b| a.min_area_cm2.total_cmp(&b.min_area_cm2))
             .unwrap();
-        let epg = Palate::new(&sim.model.speaker).frame(&ext.surface, &sim.positions());
+        let epg = Palate::new(&sim.model().speaker).frame(&ext.surface, &sim.positions());
         let zones: Vec<String> = [Zone::Alveolar, Zone::Palatal, Zone::Velar]
             .iter()
             .map(|&z| {
@@ -233,7 +233,7 @@ fn main() {
             // from rest as the study and `glossa reach` settle it.
             let written = parse_activations(&pattern(&r.activations)).unwrap();
             let zero = [0.0; N_UNITS];
-            sim.q = sim.rest_q();
+            sim.reset_to_rest();
             glossa::control::settle(&mut sim, &zero, &zero).unwrap();
             let posture = glossa::control::settle(&mut sim, &zero, &written).unwrap();
             let mut csv = String::from("x_cm,y_cm\n");

@@ -79,7 +79,7 @@ struct Eval {
 
 /// `rest`: the rest posture and the rest hyoid position (cm).
 fn eval_current(sim: &Simulator, rest: &(Posture, [f64; 3]), v: &str, lips: &LipTable) -> Eval {
-    let tract = Extractor::new(&sim.model).extract_sim(sim).unwrap();
+    let tract = Extractor::new(sim.model()).extract_sim(sim).unwrap();
     let areas: Vec<f64> = tract.sections_cm().iter().map(|s| s.1).collect();
     if std::env::var("CHORDS").is_ok() {
         let c: Vec<String> = tract
@@ -164,11 +164,11 @@ fn pattern_string(a: &[f64; N_UNITS]) -> String {
 
 /// Equilibrium of `a` from rest; false if it does not converge.
 fn settle_from_rest(sim: &mut Simulator, a: &[f64; N_UNITS]) -> bool {
-    sim.q = sim.rest_q();
+    sim.reset_to_rest();
     let zero = [0.0; N_UNITS];
     sim.equilibrate(&zero, 0.0).is_ok()
         && glossa::control::settle(sim, &zero, a).is_ok()
-        && sim.q.iter().all(|x| x.is_finite())
+        && sim.is_finite()
 }
 
 fn score(v: &str, e: &Eval) -> f64 {
@@ -210,7 +210,7 @@ fn main() {
         Some("report") => {
             for v in VOWELS {
                 let target = load_target(v).unwrap();
-                sim.q = sim.rest_q();
+                sim.reset_to_rest();
                 sim.equilibrate(&zero, 0.0).unwrap();
                 let t0 = std::time::Instant::now();
                 let r = qp::reach(&mut sim, &target, &zero, &QpOptions::default()).unwrap();

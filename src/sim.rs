@@ -2,14 +2,15 @@
 //! The engine API every consumer uses (CLI, controllers, views): a model, the chosen effects and
 //! solvers behind one handle. `Plant` answers "given activations, where does the model come to
 //! rest?" — statically (Newton) or by dynamic settling — so callers can swap one for the other.
+use crate::effect::EvalError;
 use crate::error::Result;
 use crate::model::Model;
 use crate::muscle::units::N_UNITS;
 use crate::posture::Posture;
 use crate::solve::dynamic::{DynState, DynamicSolver, StepOptions, StepStats};
-use crate::solve::statics::{NewtonOptions, SolveStats, StaticSolver};
+use crate::solve::statics::{inf_norm, NewtonOptions, QuasiNewton, SolveStats, StaticSolver};
 use crate::system::build::{build_system, EffectOptions};
-use crate::system::{EffectStats, System};
+use crate::system::{EffectStats, Eval, System};
 use nalgebra::Vector3;
 use std::sync::Arc;
 
@@ -17,20 +18,20 @@ use std::sync::Arc;
 /// configuration.
 pub struct Simulator {
     /// Shared (read-only once built) with what views derive from it, e.g. a recording's scene.
-    pub model: Arc<Model>,
+    model: Arc<Model>,
     /// The generalized forces and stiffness (thesis Eq. 2.1, Eq. 2.6) of the model and the
     /// chosen effects.
-    pub system: System,
+    system: System,
     /// Newton solver for static equilibrium.
-    pub statics: StaticSolver,
+    statics: StaticSolver,
     /// Implicit time stepper of the equations of motion (thesis Eq. 2.1, each step Eq. 2.6).
-    pub dynamics: DynamicSolver,
+    dynamics: DynamicSolver,
     /// Options of the static (Newton) solves.
-    pub newton: NewtonOptions,
+    newton: NewtonOptions,
     /// Options of the dynamic steps.
-    pub stepping: StepOptions,
+    stepping: StepOptions,
     /// Current configuration.
-    pub q: Vec<f64>,
+    q: Vec<f64>,
     /// Controllers keep the configuration of each accepted candidate in their history
     /// ([`crate::control::Iterate::state`]), so a recording shows the path without re-solving it.
     keep_states: bool,
@@ -72,6 +73,17 @@ impl Simulator {
         }
     }
 
+    /// The same model, configuration and settings with the effects `opts` selects (the engine
+    /// has no run-time switch for an effect, so switching one rebuilds the system).
+    pub fn with_effects(self, opts: &EffectOptions) -> Simulator {
+        let mut s = Simulator::new(self.model, opts);
+        s.q = self.q;
+        s.newton = self.newton;
+        s.stepping = self.stepping;
+        s.keep_states = self.keep_states;
+        s
+    }
+
     /// Whether controllers keep the configuration of every accepted candidate (off by default:
     /// a history then holds postures only).
     pub fn keep_states(&mut self, on: bool) {
@@ -86,6 +98,134 @@ impl Simulator {
     /// The model's rest configuration (SI: m for positions, rad for the jaw).
     pub fn rest_q(&self) -> Vec<f64> {
         self.model.points.rest_q()
+    }
+
+    /// The model, shared with what views derive from it (a recording's scene, an extractor).
+    pub fn model(&self) -> &Arc<Model> {
+        &self.model
+    }
+
+    /// The assembled system, read-only: its pattern, masses and effects for diagnostics.
+    pub fn system(&self) -> &System {
+        &self.system
+    }
+
+    /// Number of generalized coordinates.
+    pub fn n_dofs(&self) -> usize {
+        self.system.n_dofs()
+    }
+
+    /// The current configuration (SI: m for positions, rad for the jaw).
+    pub fn q(&self) -> &[f64] {
+        &self.q
+    }
+
+    /// Sets the current configuration to `q`, e.g. a saved state or one of a controller's
+    /// iterates.
+    ///
+    /// # Panics
+    /// If `q` is not a configuration of this model (another length).
+    pub fn set_q(&mut self, q: &[f64]) {
+        assert_eq!(q.len(), self.q.len(), "configuration of another model");
+        self.q.copy_from_slice(q);
+    }
+
+    /// Back to the model's rest configuration.
+    pub fn reset_to_rest(&mut self) {
+        self.q = self.rest_q();
+    }
+
+    /// Whether every coordinate of the current configuration is finite (a failed solve may
+    /// leave NaN behind).
+    pub fn is_finite(&self) -> bool {
+        self.q.iter().all(|v| v.is_finite())
+    }
+
+    /// Options of the static (Newton) solves.
+    pub fn newton_options(&self) -> &NewtonOptions {
+        &self.newton
+    }
+
+    /// See [`Simulator::newton_options`].
+    pub fn newton_options_mut(&mut self) -> &mut NewtonOptions {
+        &mut self.newton
+    }
+
+    /// Replaces the options of the static solves.
+    pub fn set_newton_options(&mut self, o: NewtonOptions) {
+        self.newton = o;
+    }
+
+    /// Options of the dynamic steps.
+    pub fn step_options(&self) -> &StepOptions {
+        &self.stepping
+    }
+
+    /// See [`Simulator::step_options`].
+    pub fn step_options_mut(&mut self) -> &mut StepOptions {
+        &mut self.stepping
+    }
+
+    /// Replaces the options of the dynamic steps.
+    pub fn set_step_options(&mut self, o: StepOptions) {
+        self.stepping = o;
+    }
+
+    /// Settings of the static solver's quasi-Newton iteration (memory, stall test, rest cache).
+    pub fn quasi_newton_mut(&mut self) -> &mut QuasiNewton {
+        &mut self.statics.quasi_newton
+    }
+
+    /// Forget the static solver's cached rest factorisation (the next solve from rest factors
+    /// its own first tangent).
+    pub fn clear_rest_cache(&mut self) {
+        self.statics.clear_rest_cache();
+    }
+
+    /// Forget the dynamic solver's cached start-state step matrix (the next run factors it).
+    pub fn clear_start_cache(&mut self) {
+        self.dynamics.clear_start_cache();
+    }
+
+    /// A buffer for [`Simulator::evaluate`] sized for this system.
+    pub fn new_eval(&self) -> Eval {
+        self.system.new_eval()
+    }
+
+    /// Forces and energy (and the stiffness when `want_k`) at the configuration `q` under `act`
+    /// at `time`, into `out`; the current configuration is not changed.
+    pub fn evaluate(
+        &mut self,
+        q: &[f64],
+        act: &[f64; N_UNITS],
+        time: f64,
+        want_k: bool,
+        out: &mut Eval,
+    ) -> std::result::Result<(), EvalError> {
+        self.system.evaluate(q, act, time, want_k, out)
+    }
+
+    /// Largest generalized force (N or N·m) at the configuration `q` under `act` at `time`: how
+    /// far `q` is from equilibrium.
+    pub fn residual(
+        &mut self,
+        q: &[f64],
+        act: &[f64; N_UNITS],
+        time: f64,
+    ) -> std::result::Result<f64, EvalError> {
+        let mut ev = self.system.new_eval();
+        self.system.evaluate(q, act, time, false, &mut ev)?;
+        Ok(inf_norm(&ev.force))
+    }
+
+    /// Admissibility of the configuration `q` (no inverted element), without forces.
+    pub fn check(
+        &mut self,
+        q: &[f64],
+        act: &[f64; N_UNITS],
+        time: f64,
+    ) -> std::result::Result<(), EvalError> {
+        self.system.check(q, act, time)
     }
 
     /// Static equilibrium from the current configuration.
@@ -165,6 +305,11 @@ impl Simulator {
     /// Per-effect evaluation statistics of the system.
     pub fn effect_stats(&self) -> &[EffectStats] {
         &self.system.stats
+    }
+
+    /// Zero the per-effect statistics (before a measured run).
+    pub fn reset_stats(&mut self) {
+        self.system.reset_stats();
     }
 
     /// Current tongue volume (m³), from the element Gauss points.

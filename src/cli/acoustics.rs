@@ -365,7 +365,7 @@ fn target_tract(spec: &str) -> Result<ModelTract> {
         &zero,
         &crate::control::qp::QpOptions::default(),
     )?;
-    let tract = Extractor::new(&sim.model).extract_sim(&sim)?;
+    let tract = Extractor::new(sim.model()).extract_sim(&sim)?;
     let equilibrium = Equilibrium::Reached {
         controller: "qp",
         distance_cm: r.distance_cm,
@@ -385,7 +385,7 @@ fn model_tract(spec: &str, level: u32) -> Result<ModelTract> {
     };
     let mut sim = Simulator::new(Model::default_model(level)?, &opts);
     let st = sim.equilibrate(&act, 0.0)?;
-    let tract = Extractor::new(&sim.model).extract_sim(&sim)?;
+    let tract = Extractor::new(sim.model()).extract_sim(&sim)?;
     let equilibrium = Equilibrium::Solved {
         converged: st.converged,
         iterations: st.iterations,

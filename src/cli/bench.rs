@@ -78,10 +78,10 @@ pub fn bench_level(speaker: &Speaker, level: u32) -> Result<LevelBench> {
     // Cold: no rest cache (every solve factors its own first tangent); then the default solver,
     // whose first solve from rest caches the rest factorisation the others start from.
     let pats = bench_patterns();
-    sim.statics.quasi_newton.rest_cache = false;
+    sim.quasi_newton_mut().rest_cache = false;
     let cold = time_statics(&mut sim, &rest, &pats)?;
-    sim.statics.quasi_newton.rest_cache = true;
-    sim.statics.clear_rest_cache();
+    sim.quasi_newton_mut().rest_cache = true;
+    sim.clear_rest_cache();
     let warm = time_statics(&mut sim, &rest, &pats)?;
     // The same solves with every contact pair built (tongue against palate, velum, pharynx,
     // teeth), the configuration closures are made in.
@@ -90,7 +90,7 @@ pub fn bench_level(speaker: &Speaker, level: u32) -> Result<LevelBench> {
             contact: crate::system::build::ContactPair::ALL.to_vec(),
             ..Default::default()
         };
-        let mut sim = Simulator::new(sim.model.clone(), &opts);
+        let mut sim = Simulator::new(sim.model().clone(), &opts);
         time_statics(&mut sim, &rest, &pats)?
     };
     // Dynamics: settle at rest, then 200 ms of GGp = 0.3 at dt = 5 ms, with the semi-implicit
@@ -99,7 +99,7 @@ pub fn bench_level(speaker: &Speaker, level: u32) -> Result<LevelBench> {
     let (a, target) = dynamic_target(&mut sim, &rest)?;
     // The fast path starts on a passive step matrix cached per start state and dt: a fresh
     // simulator's first run factors it (cold), every later run from rest reuses it.
-    sim.dynamics.clear_start_cache();
+    sim.clear_start_cache();
     // A scheme that fails on this mesh is reported (`dynamic_errors`, null figures), as for the
     // ArtiSynth tongue, instead of discarding the other measurements.
     let mut errors = BTreeMap::new();
@@ -115,7 +115,7 @@ pub fn bench_level(speaker: &Speaker, level: u32) -> Result<LevelBench> {
     Ok(LevelBench {
         level,
         elements: n_el,
-        dofs: sim.system.n_dofs(),
+        dofs: sim.n_dofs(),
         static_equilibrium_ms: Stats::of(warm.ms),
         static_equilibrium_fastest_ms: Stats::of(warm.fastest_ms),
         static_contact: StaticContact {
@@ -177,7 +177,7 @@ fn time_statics(
     };
     for pass in 0..STATIC_PASSES {
         for (i, a) in pats.iter().enumerate() {
-            sim.q = rest.to_vec();
+            sim.set_q(rest);
             let t0 = Instant::now();
             let st = sim.equilibrate(a, 0.0)?;
             let ms = t0.elapsed().as_secs_f64() * 1e3;
@@ -200,7 +200,7 @@ fn dynamic_target(
 ) -> Result<([f64; N_UNITS], crate::posture::Posture)> {
     let mut a = [0.0; N_UNITS];
     a[2] = 0.3;
-    sim.q = rest.to_vec();
+    sim.set_q(rest);
     sim.equilibrate(&a, 0.0)?;
     Ok((a, sim.posture()))
 }
@@ -286,11 +286,11 @@ fn time_dynamics(
     target: &crate::posture::Posture,
     runs: usize,
 ) -> Result<DynTiming> {
-    let saved = sim.stepping;
+    let saved = *sim.step_options();
     let mut one = || -> Result<(DynTiming, Vec<f64>)> {
-        sim.q = rest.to_vec();
+        sim.set_q(rest);
         sim.equilibrate(&[0.0; N_UNITS], 0.0)?;
-        sim.stepping = opts;
+        sim.set_step_options(opts);
         let mut st = sim.start_dynamic(a, 0.0)?;
         let (mut steps, mut factorizations) = (Vec::new(), 0);
         for _ in 0..40 {
@@ -318,7 +318,7 @@ fn time_dynamics(
         Ok((timing, steps))
     };
     let all = (0..runs.max(1)).map(|_| one()).collect::<Result<Vec<_>>>();
-    sim.stepping = saved;
+    sim.set_step_options(saved);
     let (mut all, steps): (Vec<DynTiming>, Vec<Vec<f64>>) = all?.into_iter().unzip();
     let fastest_total: f64 = (0..steps[0].len())
         .map(|k| steps.iter().map(|s| s[k]).fold(f64::INFINITY, f64::min))
@@ -344,8 +344,8 @@ pub fn bench_effects(speaker: &Speaker, level: u32) -> Result<Vec<EffectsRow>> {
         let mut times = Vec::new();
         let mut iters = 0;
         for _ in 0..5 {
-            sim.q = sim.rest_q();
-            sim.system.reset_stats();
+            sim.reset_to_rest();
+            sim.reset_stats();
             let t0 = Instant::now();
             iters = sim.equilibrate(&a, 0.0)?.iterations;
             times.push(t0.elapsed().as_secs_f64() * 1e3);
@@ -464,7 +464,7 @@ pub fn artisynth_bench(dir: &std::path::Path) -> Result<ArtisynthBench> {
     // A failing run is part of what this benchmark measures on this mesh: it is reported in the
     // JSON (`dynamic_errors`, null figures) instead of discarding the static timings.
     // Cold (a fresh start-state factorisation) then warm, as for the fan meshes.
-    sim.dynamics.clear_start_cache();
+    sim.clear_start_cache();
     let semi = StepOptions::semi_implicit();
     let mut errors = BTreeMap::new();
     let mut time = |name: &str, opts, runs| {
@@ -479,7 +479,7 @@ pub fn artisynth_bench(dir: &std::path::Path) -> Result<ArtisynthBench> {
     Ok(ArtisynthBench {
         mesh: "artisynth",
         elements: n_el,
-        dofs: sim.system.n_dofs(),
+        dofs: sim.n_dofs(),
         units_timed: with_fibres
             .iter()
             .map(|&u| crate::muscle::units::UNIT_NAMES[u])

@@ -93,9 +93,9 @@ pub fn run(args: &DemoArgs) -> Result<()> {
     sim.keep_states(rec.is_some());
     for (k, v) in VOWELS.iter().copied().enumerate() {
         let target = load_target(v)?;
-        sim.q = sim.rest_q();
+        sim.reset_to_rest();
         crate::control::settle(&mut sim, &zero, &zero)?;
-        let rest_q = sim.q.clone();
+        let rest_q = sim.q().to_vec();
         let t0 = Instant::now();
         let opts = FeedbackOptions {
             reach: ReachOptions {
@@ -120,7 +120,7 @@ pub fn run(args: &DemoArgs) -> Result<()> {
                 off,
             )?;
         }
-        let af = Extractor::new(&sim.model).tract_with_lips(&sim, &table.get(v)?)?;
+        let af = Extractor::new(sim.model()).tract_with_lips(&sim, &table.get(v)?)?;
         let to = TractOptions::default();
         let f = formants(&af, &to);
         let wav = args.out.join(format!("vowel_{v}.wav"));

@@ -177,7 +177,7 @@ pub fn run(args: &EvaluateArgs) -> Result<()> {
     let mut fbs = Series::default();
     for t in targets.iter().take(args.feedback_n) {
         let t0 = Instant::now();
-        sim.q.clone_from(&rest_q);
+        sim.set_q(&rest_q);
         let r = feedback::reach(&mut sim, &pm, t, &[0.0; N_UNITS], &fb)?;
         fbs.push(r.distance_cm, t0.elapsed().as_secs_f64() * 1e3);
     }
@@ -289,7 +289,7 @@ fn integrated_all(
             // The simulator holds the outcome's state unless a refinement ended worse than
             // the prediction (then re-settle the kept pattern from rest, rarely needed).
             if sim.posture().distance(&o.posture) > 1e-9 {
-                sim.q = rest_q.to_vec();
+                sim.set_q(rest_q);
                 crate::control::settle(sim, &[0.0; N_UNITS], &o.activations)?;
             }
             r.record(

@@ -385,7 +385,7 @@ pub fn run(args: &ReachArgs) -> Result<()> {
     let mut rec = args.rec.open(&sim)?;
     // A recording reads the controller's accepted states instead of solving them again.
     sim.keep_states(rec.is_some());
-    let rest_q = sim.q.clone();
+    let rest_q = sim.q().to_vec();
     pm.check_rest(&sim.posture(), 1e-3).or_else(|e| {
         if req.force.is_some() {
             Ok(()) // a perturbed rest legitimately differs

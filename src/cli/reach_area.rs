@@ -145,10 +145,10 @@ pub fn reach_report(args: &ReachArgs, path: &Path) -> Result<TractReachReport> {
             )
         }
     };
-    let ext = Extractor::new(&sim.model);
+    let ext = Extractor::new(sim.model());
     let r: TractReach = reach_tract(&mut sim, &ext, &req.target, &req.options)?;
     let wall_ms = t0.elapsed().as_secs_f64() * 1e3;
-    let lm = Landmarks::new(&sim.model.speaker);
+    let lm = Landmarks::new(&sim.model().speaker);
     let tract = ext.extract_sim(&sim)?;
     let formant_error_pct = r
         .formants_hz

@@ -121,8 +121,8 @@ fn reach_report(args: &ReachArgs, spec: &str) -> Result<FormantReachReport> {
     let zero = [0.0; N_UNITS];
     crate::control::settle(&mut sim, &zero, &zero)?;
     pm.check_rest(&sim.posture(), 1e-3)?;
-    let rest_q = sim.q.clone();
-    let ext = Extractor::new(&sim.model);
+    let rest_q = sim.q().to_vec();
+    let ext = Extractor::new(sim.model());
     let plan = Plan {
         pm: &pm,
         generator: &generator,

@@ -31,7 +31,8 @@ pub fn replay_reach(
     lips: Option<&str>,
     offset: usize,
 ) -> Result<usize> {
-    let saved = std::mem::replace(&mut sim.q, start_q.to_vec());
+    let saved = sim.q().to_vec();
+    sim.set_q(start_q);
     let mut a = *start;
     let mut n = 0;
     let mut frame = |sim: &Simulator, act: &[f64; N_UNITS], it: usize, ms: f64| {
@@ -51,7 +52,7 @@ pub fn replay_reach(
     for it in history.iter().filter(|h| h.iteration > 0 && h.accepted) {
         let t0 = Instant::now();
         match &it.state {
-            Some(q) => sim.q.copy_from_slice(q),
+            Some(q) => sim.set_q(q),
             None => {
                 if settle(sim, &a, &it.activations).is_err() {
                     break; // the controller solved it once; a second failure ends the replay
@@ -62,7 +63,7 @@ pub fn replay_reach(
         frame(sim, &a, it.iteration, t0.elapsed().as_secs_f64() * 1e3);
         n += 1;
     }
-    sim.q = saved;
+    sim.set_q(&saved);
     Ok(n)
 }
 

@@ -126,7 +126,7 @@ fn report(sc: &Scene, sim: &Simulator, rep: runner::RunReport) -> Result<RunRepo
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_else(|| sc.file.clone());
     let tract = if sc.outputs.area_function || sc.outputs.acoustics {
-        let ex = crate::acoustics::area3d::Extractor::new(&sim.model);
+        let ex = crate::acoustics::area3d::Extractor::new(sim.model());
         Some(ex.extract_sim(sim)?)
     } else {
         None
@@ -158,7 +158,7 @@ fn report(sc: &Scene, sim: &Simulator, rep: runner::RunReport) -> Result<RunRepo
         formants_hz,
         bandwidths_hz,
         text: TextOnly {
-            elements: sim.model.elements.len(),
+            elements: sim.model().elements.len(),
             act: rep.activations,
             tract: area.map(|t| (t.sections_cm().len(), t.length_cm())),
         },

@@ -9,7 +9,6 @@ use crate::posture::N_POINTS;
 use crate::record::Recorder;
 use crate::sim::Simulator;
 use crate::solve::dynamic::{Integrator, Scheme};
-use crate::solve::statics::inf_norm;
 use crate::system::build::{ContactPair, EffectOptions, Incompressibility, MaterialKind};
 use crate::system::EffectStats;
 use clap::{Args, ValueEnum};
@@ -337,7 +336,7 @@ fn solve_dynamic(
         SchemeArg::SemiImplicit => Scheme::SemiImplicit,
         SchemeArg::Tracking => Scheme::Tracking,
     };
-    sim.stepping = scheme.step_options(integrator);
+    sim.set_step_options(scheme.step_options(integrator));
     // Settle at rest first, then switch the pattern on at t = 0.
     sim.equilibrate(&[0.0; N_UNITS], 0.0)?;
     let mut st = sim.start_dynamic(act, 0.0)?;
@@ -356,13 +355,12 @@ fn solve_dynamic(
             r.record(frame(sim, act, st.t, n, None, ms));
         }
     }
-    let mut ev = sim.system.new_eval();
-    sim.system
-        .evaluate(&st.q, act, st.t, false, &mut ev)
+    let residual = sim
+        .residual(&st.q, act, st.t)
         .map_err(|e| crate::solve::statics::eval_error(e, "final state"))?;
     Ok(Solved {
         iterations: its,
-        residual: inf_norm(&ev.force),
+        residual,
         steps_ms: Some((stepping, steps as f64 * args.dt * 1e3)),
     })
 }
@@ -411,7 +409,7 @@ fn report(
         activations: activation_map(&act),
         effects: sim.effect_stats().to_vec(),
         text: TextOnly {
-            elements: sim.model.elements.len(),
+            elements: sim.model().elements.len(),
             act,
             articulation,
             simulated_ms: solved.steps_ms.map(|(_, sim_ms)| sim_ms),
@@ -467,10 +465,10 @@ pub struct Articulation {
 
 impl Articulation {
     pub fn of(sim: &Simulator) -> Result<Articulation> {
-        let ext = Extractor::new(&sim.model);
+        let ext = Extractor::new(sim.model());
         let tract = ext.extract_sim(sim)?;
-        let lm = Landmarks::new(&sim.model.speaker);
-        let epg = Palate::new(&sim.model.speaker).frame(&ext.surface, &sim.positions());
+        let lm = Landmarks::new(&sim.model().speaker);
+        let epg = Palate::new(&sim.model().speaker).frame(&ext.surface, &sim.positions());
         Ok(Articulation {
             length_cm: tract.length_cm(),
             constrictions: constrictions(&tract, &lm),

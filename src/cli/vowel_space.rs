@@ -154,7 +154,7 @@ pub fn build(
         ..Default::default()
     };
     let w = Workers::with_options(1, jobs, &opts)?;
-    let ext = Extractor::new(&w.sim().model);
+    let ext = Extractor::new(w.sim().model());
     let pb = ProgressBar::with_draw_target(Some(meta.n), ProgressDrawTarget::stderr());
     pb.set_style(
         ProgressStyle::with_template("vowel space {bar:40} {pos}/{len} postures, ETA {eta}")

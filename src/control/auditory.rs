@@ -255,7 +255,7 @@ fn state_at(
     let posture = sim.posture();
     Ok(State {
         a,
-        q: sim.q.clone(),
+        q: sim.q().to_vec(),
         posture,
         coords: pm.project(&posture),
         tract,
@@ -284,7 +284,7 @@ fn first_reach(
     tp: &Posture,
     opts: &AuditoryOptions,
 ) -> Result<([f64; N_UNITS], Vec<Iterate>, usize)> {
-    sim.q = rest_q.to_vec();
+    sim.set_q(rest_q);
     Ok(match plan.mapping {
         Some(net) => {
             let o = integrated::reach(
@@ -402,7 +402,7 @@ impl AuditoryLoop {
             self.fit,
         );
         let tp = plan.pm.reconstruct(&coords);
-        sim.q.clone_from(&self.cur.q);
+        sim.set_q(&self.cur.q);
         let mut fb = opts.feedback.clone();
         fb.reach.threshold =
             (0.5 * tp.distance(&self.cur.posture)).clamp(opts.min_threshold, opts.threshold);
@@ -441,7 +441,7 @@ impl AuditoryLoop {
             self.target_coords = coords;
             self.trust = (self.trust * 1.5).min(2.0 * opts.trust);
         } else {
-            sim.q.clone_from(&self.cur.q);
+            sim.set_q(&self.cur.q);
             self.trust *= 0.5;
         }
         self.stop = self.check();

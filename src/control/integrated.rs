@@ -44,10 +44,10 @@ pub struct Outcome {
 
 /// A simulator's rest equilibrium, to restart each target "from rest" (static, thesis Fig. 5.7).
 pub fn rest_state(sim: &mut Simulator) -> Result<Vec<f64>> {
-    sim.q = sim.rest_q();
+    sim.reset_to_rest();
     let zero = [0.0; N_UNITS];
     settle(sim, &zero, &zero)?;
-    Ok(sim.q.clone())
+    Ok(sim.q().to_vec())
 }
 
 /// Feedforward only: predict, simulate from rest, measure D. A pattern whose equilibrium does
@@ -60,7 +60,7 @@ pub fn feedforward(
     target: &Posture,
 ) -> ([f64; N_UNITS], Posture, f64) {
     let zero = [0.0; N_UNITS];
-    sim.q = rest_q.to_vec();
+    sim.set_q(rest_q);
     let a = net.predict(&pm.project(target));
     match settle(sim, &zero, &a) {
         Ok(p) => {

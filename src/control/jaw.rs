@@ -17,12 +17,12 @@ use nalgebra::Vector3;
 /// k_stop·(θ_min − θ) for θ < θ_min ([`teeth_stop_moment`], the formula the hinge effect
 /// applies, with the speaker's parameters), 0 when the incisors are apart.
 pub fn stop_moment(sim: &Simulator) -> f64 {
-    let Some(j) = sim.model.points.layout.jaw else {
+    let Some(j) = sim.model().points.layout.jaw else {
         return 0.0;
     };
-    let jw = &sim.model.speaker.jaw;
+    let jw = &sim.model().speaker.jaw;
     teeth_stop_moment(
-        sim.q[j],
+        sim.q()[j],
         jw.closed_angle_deg.to_radians(),
         jw.stop_stiffness,
     )
@@ -31,8 +31,8 @@ pub fn stop_moment(sim: &Simulator) -> f64 {
 /// Moment (N·m, + opens) about the condylar axis of a force `f` (N) on the jaw's centre of mass
 /// at the current state: ∂x/∂θ · f, the virtual work per radian.
 pub fn force_moment(sim: &Simulator, f: &Vector3<f64>) -> f64 {
-    let x = sim.positions()[sim.model.jaw_com];
-    sim.model.points.hinge.tangent(&x).dot(f)
+    let x = sim.positions()[sim.model().jaw_com];
+    sim.model().points.hinge.tangent(&x).dot(f)
 }
 
 /// The result of [`release_stop`].

@@ -126,7 +126,7 @@ pub fn try_candidate(
     iteration: usize,
     history: &mut Vec<Iterate>,
 ) -> (Posture, f64, bool) {
-    let q_prev = sim.q.clone();
+    let q_prev = sim.q().to_vec();
     let (pn, dn) = match settle(sim, a, a_new) {
         Ok(pn) => (pn, pn.distance(target)),
         Err(_) => (p, f64::INFINITY),
@@ -138,10 +138,10 @@ pub fn try_candidate(
         posture: pn,
         distance_cm: if dn.is_finite() { dn } else { -1.0 },
         accepted,
-        state: (accepted && sim.keeps_states()).then(|| std::sync::Arc::new(sim.q.clone())),
+        state: (accepted && sim.keeps_states()).then(|| std::sync::Arc::new(sim.q().to_vec())),
     });
     if !accepted {
-        sim.q = q_prev;
+        sim.set_q(&q_prev);
     }
     (pn, dn, accepted)
 }
@@ -153,18 +153,18 @@ pub fn try_candidate(
 /// Both are tried without the solver's exact-Newton continuation, which gets the last word
 /// from the start state when they fail.
 pub fn settle(sim: &mut Simulator, from: &[f64; N_UNITS], act: &[f64; N_UNITS]) -> Result<Posture> {
-    let fallback = sim.newton.exact_fallback;
-    sim.newton.exact_fallback = false;
-    let q0 = sim.q.clone();
+    let fallback = sim.newton_options().exact_fallback;
+    sim.newton_options_mut().exact_fallback = false;
+    let q0 = sim.q().to_vec();
     let r = settle_direct_or_ramp(sim, &q0, from, act);
-    sim.newton.exact_fallback = fallback;
+    sim.newton_options_mut().exact_fallback = fallback;
     if r.is_ok() || !fallback {
         return r;
     }
-    if sim.equilibrate(act, 0.0).is_ok() && sim.q.iter().all(|v| v.is_finite()) {
+    if sim.equilibrate(act, 0.0).is_ok() && sim.is_finite() {
         return Ok(sim.posture());
     }
-    sim.q = q0;
+    sim.set_q(&q0);
     r
 }
 
@@ -174,17 +174,15 @@ fn settle_direct_or_ramp(
     from: &[f64; N_UNITS],
     act: &[f64; N_UNITS],
 ) -> Result<Posture> {
-    if sim.equilibrate(act, 0.0).is_ok() && sim.q.iter().all(|v| v.is_finite()) {
+    if sim.equilibrate(act, 0.0).is_ok() && sim.is_finite() {
         return Ok(sim.posture());
     }
-    sim.q.clear();
-    sim.q.extend_from_slice(q0);
+    sim.set_q(q0);
     for s in 1..=4 {
         let a: [f64; N_UNITS] =
             std::array::from_fn(|u| from[u] + (act[u] - from[u]) * s as f64 / 4.0);
-        if sim.equilibrate(&a, 0.0).is_err() || sim.q.iter().any(|v| !v.is_finite()) {
-            sim.q.clear();
-            sim.q.extend_from_slice(q0);
+        if sim.equilibrate(&a, 0.0).is_err() || !sim.is_finite() {
+            sim.set_q(q0);
             return Err(GlossaError::Solver(
                 "equilibrium of a candidate pattern did not converge".into(),
             ));
@@ -232,8 +230,8 @@ pub(crate) fn probe(
     from: &[f64; N_UNITS],
     act: &[f64; N_UNITS],
 ) -> Result<Posture> {
-    let q0 = sim.q.clone();
+    let q0 = sim.q().to_vec();
     let r = settle(sim, from, act);
-    sim.q = q0;
+    sim.set_q(&q0);
     r
 }

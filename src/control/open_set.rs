@@ -49,7 +49,7 @@ pub fn dense_targets(
             break;
         }
         let a = dense_pattern(seed, i);
-        sim.q = rest_q.to_vec();
+        sim.set_q(rest_q);
         if let Ok(p) = super::settle(sim, &zero, &a) {
             out.push((a, p));
         }

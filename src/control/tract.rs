@@ -339,20 +339,20 @@ pub fn reach_tract(
             ln_lip: lip0.ln(),
             lip_len: 1.0,
         };
-        sim.q.clone_from(&rest_q);
+        sim.set_q(&rest_q);
         solves += 1;
         if settle(sim, &zero, &p.a).is_err() {
             continue;
         }
         let e = pb.eval(sim, &p)?;
         if start.as_ref().is_none_or(|s| e.objective < s.1.objective) {
-            start = Some((p, e, sim.q.clone()));
+            start = Some((p, e, sim.q().to_vec()));
         }
     }
     let (mut p, mut cur, q) = start.ok_or_else(|| {
         GlossaError::Solver("tract reach: no starting pattern could be solved".into())
     })?;
-    sim.q = q;
+    sim.set_q(&q);
     let mut history = vec![cur.objective];
     let mut trust = opts.trust;
     let mut iterations = 0;
@@ -373,7 +373,7 @@ pub fn reach_tract(
             };
             let mut b = p;
             b.a[u] += h;
-            let q0 = sim.q.clone();
+            let q0 = sim.q().to_vec();
             solves += 1;
             if settle(sim, &p.a, &b.a).is_ok() {
                 if let Ok(e) = pb.eval(sim, &b) {
@@ -382,7 +382,7 @@ pub fn reach_tract(
                     }
                 }
             }
-            sim.q = q0;
+            sim.set_q(&q0);
         }
         for (j, h) in [(N_UNITS, 0.05), (N_UNITS + 1, 0.05)] {
             let mut b = p;
@@ -419,7 +419,7 @@ pub fn reach_tract(
                 lip_len: (p.lip_len + t * step[N_UNITS + 1])
                     .clamp(LIP_LENGTH_CM.0, LIP_LENGTH_CM.1),
             };
-            let q0 = sim.q.clone();
+            let q0 = sim.q().to_vec();
             solves += 1;
             if settle(sim, &p.a, &cand.a).is_ok() {
                 if let Ok(e) = pb.eval(sim, &cand) {
@@ -429,7 +429,7 @@ pub fn reach_tract(
                     }
                 }
             }
-            sim.q = q0;
+            sim.set_q(&q0);
             t *= 0.5;
         }
         match accepted {

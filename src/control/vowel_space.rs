@@ -130,7 +130,7 @@ pub fn sample_posture(
     let act = sample_activation(seed, index);
     let rest = sim.rest_q();
     let (status, _) = solve_from(sim, &rest, &act);
-    if status == Status::Failed || sim.q.iter().any(|v| !v.is_finite()) {
+    if status == Status::Failed || !sim.is_finite() {
         return Vec::new();
     }
     let Some(af) = ext

@@ -9,7 +9,6 @@ use crate::muscle::units::{unit_index, N_UNITS, UNIT_NAMES};
 use crate::posture::pca::to_pca_vector;
 use crate::posture::Posture;
 use crate::sim::Simulator;
-use crate::solve::statics::inf_norm;
 
 /// The 11 activation levels of the structured patterns (thesis §4.1.2 corpus; includes 0).
 pub const LEVELS: [f64; 11] = [
@@ -146,15 +145,14 @@ pub struct Record {
 /// is the one a slowly rising activation reaches); only when both fail does an exact-Newton
 /// solve from `start` get the last word.
 pub fn solve_from(sim: &mut Simulator, start: &[f64], act: &[f64; N_UNITS]) -> (Status, usize) {
-    let fallback = sim.newton.exact_fallback;
-    sim.newton.exact_fallback = false;
+    let fallback = sim.newton_options().exact_fallback;
+    sim.newton_options_mut().exact_fallback = false;
     let r = solve_direct_or_ramp(sim, start, act);
-    sim.newton.exact_fallback = fallback;
+    sim.newton_options_mut().exact_fallback = fallback;
     if r.0 != Status::Failed || !fallback {
         return r;
     }
-    sim.q.clear();
-    sim.q.extend_from_slice(start);
+    sim.set_q(start);
     match sim.equilibrate(act, 0.0) {
         Ok(st) => (Status::Ramp, r.1 + st.iterations),
         Err(_) => r,
@@ -166,13 +164,11 @@ fn solve_direct_or_ramp(
     start: &[f64],
     act: &[f64; N_UNITS],
 ) -> (Status, usize) {
-    sim.q.clear();
-    sim.q.extend_from_slice(start);
+    sim.set_q(start);
     if let Ok(st) = sim.equilibrate(act, 0.0) {
         return (Status::Ok, st.iterations);
     }
-    sim.q.clear();
-    sim.q.extend_from_slice(start);
+    sim.set_q(start);
     let mut its = 0;
     for s in 1..=4 {
         let a: [f64; N_UNITS] = std::array::from_fn(|u| act[u] * s as f64 / 4.0);
@@ -189,12 +185,12 @@ pub fn solve_record(sim: &mut Simulator, seed: u64, index: u64) -> Record {
     let act = sample_activation(seed, index);
     let rest = sim.rest_q();
     let (status, iterations) = solve_from(sim, &rest, &act);
-    if sim.q.iter().any(|v| !v.is_finite()) {
-        sim.q = rest;
+    if !sim.is_finite() {
+        sim.set_q(&rest);
     }
-    let mut ev = sim.system.new_eval();
-    let residual = match sim.system.evaluate(&sim.q, &act, 0.0, false, &mut ev) {
-        Ok(()) if inf_norm(&ev.force).is_finite() => inf_norm(&ev.force),
+    let q = sim.q().to_vec();
+    let residual = match sim.residual(&q, &act, 0.0) {
+        Ok(r) if r.is_finite() => r,
         _ => -1.0,
     };
     let jaw = sim.jaw_angle_deg();

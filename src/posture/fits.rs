@@ -185,7 +185,7 @@ pub fn rest_equilibrium(sim: &mut Simulator) -> Result<Vec<f64>> {
         (Status::Failed, _) => Err(GlossaError::Solver(
             "rest equilibrium did not converge".into(),
         )),
-        _ => Ok(sim.q.clone()),
+        _ => Ok(sim.q().to_vec()),
     }
 }
 
@@ -202,7 +202,7 @@ pub fn fit_unit(sim: &mut Simulator, pca: &Pca, u: usize) -> Result<(UnitFit, Ve
         if solve_from(sim, &q, &act).0 == Status::Failed {
             continue;
         }
-        q.clone_from(&sim.q);
+        q = sim.q().to_vec();
         let p = coords6(pca, sim);
         let ml = (0..6).map(|d| (p[d] - p0[d]).powi(2)).sum::<f64>().sqrt();
         pts.push([act[u], ml]);

@@ -101,7 +101,7 @@ pub fn build_reference(
                 "reference workspace '{name}' did not converge"
             )));
         }
-        sim.q.clone()
+        sim.q().to_vec()
     };
     let origin = coords6(pca, sim);
     let mut functions = [[0.0; 6]; N_UNITS];

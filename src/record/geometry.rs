@@ -41,7 +41,7 @@ pub struct Scene {
 impl Scene {
     /// The whole scene, nearest units included (what tests compare a recording with).
     pub fn from_sim(sim: &Simulator) -> Scene {
-        let mut s = Scene::build(sim.model.clone());
+        let mut s = Scene::build(sim.model().clone());
         s.find_nearest_units();
         s
     }

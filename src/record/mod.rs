@@ -175,7 +175,7 @@ impl Frame {
         Frame {
             time_s: None,
             iteration: None,
-            posture: Posture::from_points(&x, &sim.model.posture_points),
+            posture: Posture::from_points(&x, &sim.model().posture_points),
             x,
             jaw_angle_rad: sim.jaw_angle_deg().to_radians(),
             activations: *act,

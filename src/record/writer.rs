@@ -141,7 +141,7 @@ impl Recorder {
             .open(path)
             .map_err(|e| GlossaError::Invalid(format!("{name}: cannot record: {e}")))?;
         let start = Instant::now();
-        let model = sim.model.clone();
+        let model = sim.model().clone();
         let (tx, rx) = channel();
         let done = Arc::new(Done::default());
         let queued = Arc::new(AtomicUsize::new(0));

@@ -71,7 +71,7 @@ pub fn plain_simulator() -> Result<Simulator> {
 
 /// Rest equilibrium under gravity from the undeformed mesh; returns its posture.
 pub fn rest(sim: &mut Simulator) -> Result<Posture> {
-    sim.q = sim.rest_q();
+    sim.reset_to_rest();
     sim.equilibrate(&[0.0; N_UNITS], 0.0)?;
     Ok(sim.posture())
 }

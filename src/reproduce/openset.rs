@@ -129,7 +129,7 @@ pub fn open_set(ctx: &mut Context) -> Result<Section> {
     let (mut fb_d, mut fb_ms) = (Vec::new(), Vec::new());
     for t in targets.iter().take(n_fb) {
         let t0 = Instant::now();
-        sim.q.clone_from(&rest_q);
+        sim.set_q(&rest_q);
         let r = feedback::reach(&mut sim, &pm, t, &[0.0; N_UNITS], &fb(0.16))?;
         fb_ms.push(t0.elapsed().as_secs_f64() * 1e3);
         fb_d.push(r.distance_cm);

@@ -49,7 +49,7 @@ pub fn muscle_functions(ctx: &mut Context) -> Result<Section> {
     let _ = ctx;
     let mut sim = plain_simulator()?;
     let r = rest(&mut sim)?;
-    let (q0, jaw0) = (sim.q.clone(), sim.jaw_angle_deg());
+    let (q0, jaw0) = (sim.q().to_vec(), sim.jaw_angle_deg());
     let mut rows = Vec::new();
     let mut panels = Vec::new();
     let mut agree = 0;
@@ -140,7 +140,7 @@ pub const LEVELS: [f64; 5] = [0.002, 0.01, 0.03, 0.1, 0.4];
 pub fn activation_levels(ctx: &mut Context) -> Result<Section> {
     let mut sim = plain_simulator()?;
     let r = rest(&mut sim)?;
-    let q0 = sim.q.clone();
+    let q0 = sim.q().to_vec();
     let mut rows = Vec::new();
     let mut panels = Vec::new();
     let mut monotonic = 0;
@@ -218,8 +218,8 @@ const STARTS: [&str; 5] = [
 pub fn convergence(ctx: &mut Context) -> Result<Section> {
     let mut sim = plain_simulator()?;
     rest(&mut sim)?;
-    let q_rest = sim.q.clone();
-    let (ex, lip) = (Extractor::new(&sim.model), lip_tube(None)?);
+    let q_rest = sim.q().to_vec();
+    let (ex, lip) = (Extractor::new(sim.model()), lip_tube(None)?);
     let fmax_all = super::vowels::fmax_all()?;
     let fmax = |u: usize| fmax_all[u];
     let mut rows = Vec::new();
@@ -240,7 +240,7 @@ pub fn convergence(ctx: &mut Context) -> Result<Section> {
                 crate::muscle::units::parse_activations(s).expect("valid pattern")
             };
             solve_from(&mut sim, &q_rest, &a0);
-            let q_start = sim.q.clone();
+            let q_start = sim.q().to_vec();
             solve_from(&mut sim, &q_start, &test);
             finals.push(sim.posture());
             fs.push(f123(&sim, &ex, &lip)?);
@@ -337,8 +337,8 @@ pub fn response_times(ctx: &mut Context) -> Result<Section> {
     };
     let mut sim = plain_simulator()?;
     let r = rest(&mut sim)?;
-    let q_rest = sim.q.clone();
-    let (ex, lip) = (Extractor::new(&sim.model), lip_tube(None)?);
+    let q_rest = sim.q().to_vec();
+    let (ex, lip) = (Extractor::new(sim.model()), lip_tube(None)?);
     let f_rest = f123(&sim, &ex, &lip)?;
     let max_diff =
         |a: &[f64; 3], b: &[f64; 3]| (0..3).map(|k| (a[k] - b[k]).abs()).fold(0.0, f64::max);
@@ -354,7 +354,7 @@ pub fn response_times(ctx: &mut Context) -> Result<Section> {
         solve_from(&mut sim, &q_rest, &a);
         let d_eq = sim.posture().distance(&r);
         let f_eq = f123(&sim, &ex, &lip)?;
-        sim.q.clone_from(&q_rest);
+        sim.set_q(&q_rest);
         let mut st = sim.start_dynamic(&a, 0.0)?;
         let mut curve = vec![(0.0, 0.0)];
         let mut t80 = None;

@@ -250,10 +250,10 @@ pub fn formant_table(ctx: &mut Context) -> Result<Section> {
     let mut err_ours = 0.0;
     let mut err_thesis = 0.0;
     for (k, r) in runs.iter().enumerate() {
-        sim.q = sim.rest_q();
+        sim.reset_to_rest();
         settle(&mut sim, &zero, &zero)?;
         settle(&mut sim, &zero, &r.activations)?;
-        let af = Extractor::new(&sim.model).tract_with_lips(&sim, &table_lips.get(&r.vowel)?)?;
+        let af = Extractor::new(sim.model()).tract_with_lips(&sim, &table_lips.get(&r.vowel)?)?;
         let f = formants(&af, &TractOptions::default());
         let fz: Vec<f64> = (0..3)
             .map(|i| f.get(i).map(|x| x.freq_hz).unwrap_or(f64::NAN))

@@ -7,7 +7,7 @@ use crate::model::Model;
 use crate::muscle::units::N_UNITS;
 use crate::posture::Posture;
 use crate::sim::Simulator;
-use crate::solve::statics::{eval_error, inf_norm};
+use crate::solve::statics::eval_error;
 use crate::speaker::anatomy::Speaker;
 use crate::speaker::import::model::artisynth_model;
 use crate::system::build::EffectOptions;
@@ -123,8 +123,8 @@ pub fn simulator(scene: &Scene) -> Result<Simulator> {
     let model = build_model(scene)?;
     let opts = effect_options(scene, &model);
     let mut sim = Simulator::new(model, &opts);
-    sim.newton = scene.solver.newton;
-    sim.stepping = scene.solver.stepping;
+    sim.set_newton_options(scene.solver.newton);
+    sim.set_step_options(scene.solver.stepping);
     Ok(sim)
 }
 
@@ -185,11 +185,10 @@ pub fn run_observed(
                 steps.push(record(sim, t, s.newton_iterations));
                 observe(sim, t, &act, s.newton_iterations);
             }
-            let mut ev = sim.system.new_eval();
-            sim.system
-                .evaluate(&st.q, &act_end, st.t, false, &mut ev)
+            let residual = sim
+                .residual(&st.q, &act_end, st.t)
                 .map_err(|e| eval_error(e, "final state"))?;
-            (its, inf_norm(&ev.force))
+            (its, residual)
         }
     };
     let posture = sim.posture();

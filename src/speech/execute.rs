@@ -145,17 +145,17 @@ impl Execution {
     pub fn start(sim: &mut Simulator, plan: &Plan, dt: f64) -> Result<Execution> {
         check_dt(dt)?;
         let zero = [0.0; N_UNITS];
-        sim.q = sim.rest_q();
+        sim.reset_to_rest();
         sim.equilibrate(&zero, 0.0)?;
-        sim.stepping = StepOptions::default();
+        sim.set_step_options(StepOptions::default());
         let first = plan.commands.first().map(|c| c.lips);
         let lips = LipMotion::at(first.ok_or_else(|| GlossaError::Invalid("empty plan".into()))?);
         let mut run = Execution {
             plan: plan.clone(),
             dt,
-            ext: Extractor::new(&sim.model),
-            lm: Landmarks::new(&sim.model.speaker),
-            palate: Palate::new(&sim.model.speaker),
+            ext: Extractor::new(sim.model()),
+            lm: Landmarks::new(&sim.model().speaker),
+            palate: Palate::new(&sim.model().speaker),
             lips,
             dynamic: None,
             activations: zero,

@@ -100,15 +100,15 @@ pub fn statics(
 ) -> Result<Run> {
     let ex = Extractor::new(&model);
     let mut sim = Simulator::new(model, opts);
-    sim.newton = newton;
+    sim.set_newton_options(newton);
     let (mut postures, mut formants, mut ms) = (Vec::new(), Vec::new(), 0.0);
     for (a, lip) in pats.acts.iter().zip(&pats.lips) {
-        sim.q = sim.rest_q();
+        sim.reset_to_rest();
         let t0 = Instant::now();
         if sim.equilibrate(a, 0.0).is_err() {
             // A stiff setting can defeat the line search from rest (one of the full run's
             // incompressibility solves did): ramp the activations in instead, as reach does.
-            sim.q = sim.rest_q();
+            sim.reset_to_rest();
             crate::control::settle(&mut sim, &[0.0; N_UNITS], a)?;
         }
         ms += t0.elapsed().as_secs_f64() * 1e3;
@@ -126,10 +126,10 @@ pub fn statics(
 pub fn settle(model: Model, dt: f64, duration: f64, lagged: bool, pats: &Patterns) -> Result<Run> {
     let ex = Extractor::new(&model);
     let mut sim = Simulator::new(model, &contact_options());
-    sim.stepping.lagged = lagged;
+    sim.step_options_mut().lagged = lagged;
     let (mut postures, mut formants, mut ms) = (Vec::new(), Vec::new(), 0.0);
     for (a, lip) in pats.acts.iter().zip(&pats.lips) {
-        sim.q = sim.rest_q();
+        sim.reset_to_rest();
         sim.equilibrate(&[0.0; N_UNITS], 0.0)?;
         let t0 = Instant::now();
         let mut st = sim.start_dynamic(a, 0.0)?;

@@ -50,13 +50,13 @@ impl Tract {
     fn new() -> Result<Tract> {
         let mut sim = reach_simulator([true; N_UNITS], None)?;
         let rest_q = rest_state(&mut sim)?;
-        let ex = Extractor::new(&sim.model);
+        let ex = Extractor::new(sim.model());
         Ok(Tract { sim, ex, rest_q })
     }
 
     /// F1–F3 of the equilibrium of `act` settled from rest.
     fn formants_of(&mut self, act: &[f64; N_UNITS], vowel: &str) -> Result<[f64; 3]> {
-        self.sim.q.clone_from(&self.rest_q);
+        self.sim.set_q(&self.rest_q);
         settle(&mut self.sim, &[0.0; N_UNITS], act)?;
         f123(&self.sim, &self.ex, &lip_tube(Some(vowel))?)
     }

@@ -72,12 +72,12 @@ pub fn continuation(
     let mut sims = (1..=level)
         .map(|l| Ok(Simulator::new(Model::default_model(l)?, opts)))
         .collect::<Result<Vec<_>>>()?;
-    let ex = Extractor::new(&sims[sims.len() - 1].model);
+    let ex = Extractor::new(sims[sims.len() - 1].model());
     let mut ms = 0.0;
     let (mut postures, mut formants) = (Vec::new(), Vec::new());
     for (a, lip) in pats.acts.iter().zip(&pats.lips) {
         let t0 = Instant::now();
-        sims[0].q = sims[0].rest_q();
+        sims[0].reset_to_rest();
         sims[0].equilibrate(a, 0.0)?;
         for l in 1..sims.len() {
             let (coarse, fine) = sims.split_at_mut(l);
@@ -85,7 +85,7 @@ pub fn continuation(
             // A prolonged start can invert a thin fine element near the fan apex (interpolated
             // inside a coarse one); then the fine level starts from its own rest instead.
             if fine[0].equilibrate(a, 0.0).is_err() {
-                fine[0].q = fine[0].rest_q();
+                fine[0].reset_to_rest();
                 fine[0].equilibrate(a, 0.0)?;
             }
         }
@@ -121,7 +121,7 @@ mod tests {
         let mut s = Simulator::new(Model::default_model(1).unwrap(), &opts);
         s.equilibrate(&a, 0.0).unwrap();
         assert!(r.postures[0].distance(&s.posture()) < 1e-9);
-        let f = f123(&s, &Extractor::new(&s.model), &pats.lips[0]).unwrap();
+        let f = f123(&s, &Extractor::new(s.model()), &pats.lips[0]).unwrap();
         assert!((0..3).all(|k| (f[k] - r.formants[0][k]).abs() < 1e-6));
         // Read back from the cache (a different pattern would be solved, not read).
         std::fs::write(

@@ -174,7 +174,7 @@ pub fn pca(quick: bool) -> Result<Vec<Row>> {
     let mut sim = Simulator::new(Model::default_model(1)?, &EffectOptions::default());
     let mut data = Vec::new();
     for i in 0..n {
-        sim.q = sim.rest_q();
+        sim.reset_to_rest();
         if sim.equilibrate(&sample_activation(7, i), 0.0).is_ok() {
             data.push(to_pca_vector(&sim.posture()));
         }

@@ -222,7 +222,7 @@ pub fn spawn_sampler(
             };
             let r = (|| -> Result<()> {
                 let mut sim = crate::cli::reach::reach_simulator([true; N_UNITS], None)?;
-                let ext = Extractor::new(&sim.model);
+                let ext = Extractor::new(sim.model());
                 let mut samples = Vec::new();
                 for i in 0..n {
                     samples.extend(sample_posture(

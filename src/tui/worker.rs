@@ -155,19 +155,8 @@ fn options(perturbed: bool, jaw_com: usize) -> EffectOptions {
 
 /// Rebuild honestly (the engine has no run-time force switch), keeping q and solver settings.
 fn rebuild(sim: Simulator, perturbed: bool) -> Simulator {
-    let Simulator {
-        model,
-        q,
-        newton,
-        stepping,
-        ..
-    } = sim;
-    let opts = options(perturbed, model.jaw_com);
-    let mut s = Simulator::new(model, &opts);
-    s.q = q;
-    s.newton = newton;
-    s.stepping = stepping;
-    s
+    let opts = options(perturbed, sim.model().jaw_com);
+    sim.with_effects(&opts)
 }
 
 /// An accepted-candidate path of the feedback loop, revealed one iteration per step.
@@ -352,12 +341,12 @@ fn run(
     let t0 = Instant::now();
     let first = sim.equilibrate(&zero, 0.0)?;
     let rest_ms = t0.elapsed().as_secs_f64() * 1e3;
-    let rest_q = sim.q.clone();
+    let rest_q = sim.q().to_vec();
     let lip_table = LipTable::builtin()?;
     let mut targets = Vec::with_capacity(N_TARGETS);
     for g in &GESTURES {
         let act = parse_activations(g.act).map_err(GlossaError::Invalid)?;
-        sim.q.clone_from(&rest_q);
+        sim.set_q(&rest_q);
         sim.equilibrate(&act, 0.0)?;
         targets.push(sim.posture());
     }
@@ -365,7 +354,7 @@ fn run(
         targets.push(load_target(v)?);
     }
     let (pm, net, models) = load_models(model_path);
-    sim.q.clone_from(&rest_q);
+    sim.set_q(&rest_q);
     let mut st = State {
         recorder: None,
         target: None,
@@ -666,7 +655,7 @@ fn control_step(
         };
         let pred = net.predict(&pm.project(target));
         let a: [f64; N_UNITS] = std::array::from_fn(|u| if enabled[u] { pred[u] } else { 0.0 });
-        sim.q.clone_from(&st.rest_q);
+        sim.set_q(&st.rest_q);
         crate::control::settle(sim, &[0.0; N_UNITS], &a)?;
         let d = sim.posture().distance(target);
         let stop = (kind == ControlKind::Feedforward || d < CONTROL_THRESHOLD)
@@ -674,7 +663,7 @@ fn control_step(
         (a, 1, stop)
     } else {
         if st.plan.is_none() {
-            let q0 = sim.q.clone();
+            let q0 = sim.q().to_vec();
             let opts = FeedbackOptions {
                 reach: crate::control::ReachOptions {
                     threshold: CONTROL_THRESHOLD,
@@ -684,7 +673,7 @@ fn control_step(
                 ..Default::default()
             };
             let r = feedback::reach(sim, pm, target, act, &opts)?;
-            sim.q = q0;
+            sim.set_q(&q0);
             st.plan = Some(Plan {
                 acts: r
                     .history
@@ -779,8 +768,8 @@ fn formant_step(
         let zero = [0.0; N_UNITS];
         crate::control::settle(&mut s, &zero, &zero)?;
         pm.check_rest(&s.posture(), 1e-3)?;
-        let rest = s.q.clone();
-        let ext = Extractor::new(&s.model);
+        let rest = s.q().to_vec();
+        let ext = Extractor::new(s.model());
         fm.sim = Some((s, rest, ext));
     }
     let (fsim, rest_q, ext) = fm.sim.as_mut().expect("formant simulator");
@@ -826,8 +815,8 @@ fn formant_step(
     };
     // The dashboard's simulator follows (same mesh; it has no contact, so its next solve
     // settles from here without it).
-    if sim.q.len() == fsim.q.len() {
-        sim.q.clone_from(&fsim.q);
+    if sim.q().len() == fsim.q().len() {
+        sim.set_q(fsim.q());
     }
     st.dyn_state = None;
     st.target = Some(target_posture);

@@ -17,12 +17,12 @@ fn each_vowel_target_sounds_nearest_its_own_vowel() {
     let zero = [0.0; N_UNITS];
     let mut hits = Vec::new();
     for v in VOWELS {
-        sim.q = sim.rest_q();
+        sim.reset_to_rest();
         sim.equilibrate(&zero, 0.0).unwrap();
         let target = load_target(v).unwrap();
         let r = qp::reach(&mut sim, &target, &zero, &QpOptions::default()).unwrap();
         assert!(r.distance_cm < 0.05, "/{v}/ reached at D {}", r.distance_cm);
-        let tract = Extractor::new(&sim.model).extract_sim(&sim).unwrap();
+        let tract = Extractor::new(sim.model()).extract_sim(&sim).unwrap();
         let areas: Vec<f64> = tract.sections_cm().iter().map(|s| s.1).collect();
         // Published area functions stay within 0.3–15 cm² (Fant 1960: 0.32–14.6 cm²) outside
         // closures; the floor 0.01 cm² marks a closure.

@@ -110,7 +110,7 @@ fn sim() -> Simulator {
 fn default_model_at_rest() {
     let mut s = sim();
     s.equilibrate(&[0.0; N_UNITS], 0.0).unwrap();
-    let ex = Extractor::new(&s.model);
+    let ex = Extractor::new(s.model());
     let t = ex.extract_sim(&s).unwrap();
     let lips = neutral_lips(&LipTable::builtin().unwrap()).unwrap();
     let len = t.length_cm() + lips.length_cm;
@@ -153,10 +153,10 @@ fn default_model_at_rest() {
 #[test]
 fn ggp_narrows_the_palatal_passage() {
     let mut s = sim();
-    let ex = Extractor::new(&s.model);
+    let ex = Extractor::new(s.model());
     let mut res = Vec::new();
     for g in [0.0, 0.2, 0.4, 0.7, 1.0] {
-        s.q = s.rest_q();
+        s.reset_to_rest();
         s.equilibrate(&act(&[("GGp", g)]), 0.0).unwrap();
         let t = ex.extract_sim(&s).unwrap();
         if std::env::var("AREA3D_DUMP").is_ok() {

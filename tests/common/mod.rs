@@ -161,13 +161,13 @@ pub fn closure_pattern(g: f64) -> [f64; glossa::muscle::units::N_UNITS] {
 /// checked against.
 pub fn exact_newton_sim(opts: &glossa::system::build::EffectOptions) -> glossa::sim::Simulator {
     let mut s = glossa::sim::Simulator::new(glossa::model::Model::default_model(1).unwrap(), opts);
-    s.newton = glossa::solve::statics::NewtonOptions {
+    s.set_newton_options(glossa::solve::statics::NewtonOptions {
         tol_force: 1e-11,
         tol_step: 1e-13,
         max_iterations: 100,
         lagged: false,
         ..Default::default()
-    };
+    });
     s
 }
 

@@ -46,8 +46,8 @@ fn reach(target: &FormantTarget) -> AuditoryReach {
     let mut sim = reach_simulator([true; N_UNITS], None).unwrap();
     let zero = [0.0; N_UNITS];
     settle(&mut sim, &zero, &zero).unwrap();
-    let rest = sim.q.clone();
-    let ext = Extractor::new(&sim.model);
+    let rest = sim.q().to_vec();
+    let ext = Extractor::new(sim.model());
     let plan = Plan {
         pm,
         generator: &generator,
@@ -95,7 +95,7 @@ fn never_worse(r: &AuditoryReach) {
 fn formants_of_the_models_own_tracts_are_met_within_3_percent() {
     // Tracts the table does not contain: other seed, the first with F1–F3.
     let mut sim = reach_simulator([true; N_UNITS], None).unwrap();
-    let ext = Extractor::new(&sim.model);
+    let ext = Extractor::new(sim.model());
     let own: Vec<Sample> = (1..40)
         .flat_map(|i| sample_posture(&mut sim, &ext, 12, i, 1))
         .filter(|s| s.usable())
@@ -330,7 +330,7 @@ fn the_shipped_table_agrees_with_the_model() {
     );
     assert!(samples.iter().filter(|s| s.usable()).count() >= 7900);
     let mut sim = reach_simulator([true; N_UNITS], None).unwrap();
-    let ext = Extractor::new(&sim.model);
+    let ext = Extractor::new(sim.model());
     for index in [1, 777, 1999] {
         let stored: Vec<&Sample> = samples.iter().filter(|s| s.index == index).collect();
         let fresh = sample_posture(

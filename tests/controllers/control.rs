@@ -36,7 +36,7 @@ fn feedback_reaches_a_reachable_target_monotonically() {
     let pm = model();
     let target = held_out_posture("GGp=0.3,SG=0.1,JO=0.15,Tm=0.2,MH=0.1,Vp=0.1");
     let mut sim = at_rest([true; N_UNITS]);
-    let rest_q = sim.q.clone();
+    let rest_q = sim.q().to_vec();
     sim.keep_states(true);
     let d0 = sim.posture().distance(&target);
     let r = feedback::reach(
@@ -71,16 +71,19 @@ fn feedback_reaches_a_reachable_target_monotonically() {
         .filter(|h| h.iteration > 0 && h.accepted)
         .collect();
     assert!(!kept.is_empty() && kept.iter().all(|h| h.state.is_some()));
-    assert_eq!(kept.last().unwrap().state.as_deref(), Some(&sim.q));
+    assert_eq!(
+        kept.last().unwrap().state.as_deref().map(Vec::as_slice),
+        Some(sim.q())
+    );
     let mut again = at_rest([true; N_UNITS]);
-    again.q = rest_q;
+    again.set_q(&rest_q);
     let mut a = [0.0; N_UNITS];
     for h in &kept {
         settle(&mut again, &a, &h.activations).unwrap();
         a = h.activations;
         let q = h.state.as_deref().unwrap();
         let dq = again
-            .q
+            .q()
             .iter()
             .zip(q)
             .map(|(x, y)| (x - y).abs())

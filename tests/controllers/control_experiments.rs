@@ -301,7 +301,7 @@ fn jaw_perturbation() {
             "\n/{v}/ reached from rest: D {:.4} in {} its ({:.0} ms)",
             r0.distance_cm, r0.iterations, ms0
         );
-        let mut starts = vec![("as reached", r0.activations, s0.q.clone())];
+        let mut starts = vec![("as reached", r0.activations, s0.q().to_vec())];
         if stop_moment(&s0) > 0.0 {
             let tr = Instant::now();
             let rel =
@@ -315,25 +315,25 @@ fn jaw_perturbation() {
                 rel.solves,
                 tr.elapsed().as_secs_f64() * 1e3
             );
-            starts.push(("JC released", rel.activations, s0.q.clone()));
+            starts.push(("JC released", rel.activations, s0.q().to_vec()));
         }
         println!("| /{v}/ start | D before | jaw (deg) | stop (N m) | 5 N moment (N m) | D with 5 N | jaw (deg) | stop (N m) | fb re-adapted D | its | ms | jaw (deg) | stop (N m) | qp re-adapted D | its | ms |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
         let mut changes = Vec::new();
         for (label, a0, q0) in &starts {
             let mut s = reach_simulator(all, None).unwrap();
-            s.q.clone_from(q0);
+            s.set_q(q0);
             let d_b = s.posture().distance(&t);
             let (th_b, m_b) = (s.jaw_angle_deg(), stop_moment(&s));
             let mut sf = reach_simulator(all, Some(f)).unwrap();
-            sf.q.clone_from(q0);
+            sf.set_q(q0);
             let fm = force_moment(&sf, &f);
             let d_f = settle(&mut sf, a0, a0).unwrap().distance(&t);
             let (th_f, m_f) = (sf.jaw_angle_deg(), stop_moment(&sf));
-            let qf = sf.q.clone();
+            let qf = sf.q().to_vec();
             let (r2, ms) = reach_in(&mut sf, &pm, &t, Ctl::Feedback, a0);
             let (th2, m2) = (sf.jaw_angle_deg(), stop_moment(&sf));
             let mut sq = reach_simulator(all, Some(f)).unwrap();
-            sq.q = qf;
+            sq.set_q(&qf);
             let (q2, qms) = reach_in(&mut sq, &pm, &t, Ctl::Qp, a0);
             println!(
                 "| {label} | {d_b:.4} | {th_b:.3} | {m_b:.4} | {fm:.4} | {d_f:.4} | {th_f:.3} | {m_f:.4} | {:.4} | {} | {ms:.0} | {th2:.3} | {m2:.4} | {:.4} | {} | {qms:.0} |",
@@ -419,9 +419,9 @@ fn local_vectors(
     (0..N_UNITS)
         .map(|u| {
             let (b, sign) = feedback::probe_pattern(a, du, u);
-            let q = sim.q.clone();
+            let q = sim.q().to_vec();
             let p = settle(sim, a, &b);
-            sim.q = q;
+            sim.set_q(&q);
             match p {
                 Ok(p) => {
                     let c = pm.project(&p);
@@ -644,7 +644,7 @@ fn jaw_release_sweep_at_i() {
     println!("\nload {}\n| JC | D | jaw (deg) | stop (N m) | D with 5 N | jaw (deg) | stop (N m) |\n|---|---|---|---|---|---|---|", load());
     let mut a = r0.activations;
     let mut sf = reach_simulator([true; N_UNITS], Some(f)).unwrap();
-    sf.q.clone_from(&s0.q);
+    sf.set_q(s0.q());
     let mut prev = a;
     for k in 0..=14 {
         a[jc] = r0.activations[jc] * (1.0 - k as f64 / 14.0);

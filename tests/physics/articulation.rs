@@ -52,12 +52,12 @@ fn soft_tissue_and_strong_muscles_converge() {
         let mut sim = with_contact(sp);
         for p in patterns {
             let act = parse_activations(p).unwrap();
-            sim.q = sim.rest_q();
+            sim.reset_to_rest();
             let st = sim.equilibrate(&act, 0.0).unwrap_or_else(|e| {
                 panic!("E {young} {scale:?} {limb:?} hyoid ×{hyoid}, {p}: {e}")
             });
             assert!(st.converged && st.residual < 1e-7, "{p}: {st:?}");
-            assert!(sim.q.iter().all(|v| v.is_finite()));
+            assert!(sim.is_finite());
         }
     }
 }
@@ -85,9 +85,9 @@ fn the_muscle_law_is_read_from_the_speaker_file() {
 fn the_rest_tract_is_open_at_every_place() {
     let mut sim = with_contact(Speaker::default_speaker());
     sim.equilibrate(&[0.0; 18], 0.0).unwrap();
-    let ext = Extractor::new(&sim.model);
+    let ext = Extractor::new(sim.model());
     let tract = ext.extract_sim(&sim).unwrap();
-    let lm = Landmarks::new(&sim.model.speaker);
+    let lm = Landmarks::new(&sim.model().speaker);
     let cs = constrictions(&tract, &lm);
     let places: Vec<Place> = cs.iter().map(|c| c.place).collect();
     assert_eq!(places, Place::ALL.to_vec());
@@ -99,7 +99,7 @@ fn the_rest_tract_is_open_at_every_place() {
         cs.windows(2).all(|w| w[0].at_cm <= w[1].at_cm + 3.0),
         "{cs:?}"
     );
-    let frame = Palate::new(&sim.model.speaker).frame(&ext.surface, &sim.positions());
+    let frame = Palate::new(&sim.model().speaker).frame(&ext.surface, &sim.positions());
     assert_eq!(frame.count(), 0, "{}", frame.palatogram());
     assert_eq!(frame.zone_count(Zone::Velar).1, 24);
 }
@@ -150,14 +150,14 @@ impl Shape {
             act.iter().all(|&a| a <= 0.7),
             "{pattern}: speech is not maximal effort"
         );
-        sim.q = sim.rest_q();
+        sim.reset_to_rest();
         let st = sim.equilibrate(&act, 0.0).unwrap();
         assert!(st.converged, "{pattern}: {st:?}");
-        let ext = Extractor::new(&sim.model);
+        let ext = Extractor::new(sim.model());
         let tract = ext.extract_sim(sim).unwrap();
         let shape = Shape {
-            cs: constrictions(&tract, &Landmarks::new(&sim.model.speaker)),
-            epg: Palate::new(&sim.model.speaker).frame(&ext.surface, &sim.positions()),
+            cs: constrictions(&tract, &Landmarks::new(&sim.model().speaker)),
+            epg: Palate::new(&sim.model().speaker).frame(&ext.surface, &sim.positions()),
             jaw_deg: sim.jaw_angle_deg(),
         };
         eprintln!(
@@ -258,7 +258,7 @@ fn styloglossus_retracts_the_tongue_and_raises_the_dorsum() {
     let mut sim = articulating();
     sim.equilibrate(&[0.0; 18], 0.0).unwrap();
     let rest = sim.posture();
-    sim.q = sim.rest_q();
+    sim.reset_to_rest();
     sim.equilibrate(&parse_activations("SG=0.5").unwrap(), 0.0)
         .unwrap();
     let sg = sim.posture();
@@ -287,10 +287,10 @@ fn run_checked(
     pattern: &dyn Fn(f64) -> [f64; 18],
 ) -> Vec<glossa::acoustics::area3d::places::Constriction> {
     let zero = [0.0; 18];
-    sim.q = sim.rest_q();
+    sim.reset_to_rest();
     sim.equilibrate(&zero, 0.0).unwrap();
-    let ext = Extractor::new(&sim.model);
-    let lm = Landmarks::new(&sim.model.speaker);
+    let ext = Extractor::new(sim.model());
+    let lm = Landmarks::new(&sim.model().speaker);
     let mut st = sim.start_dynamic(&pattern(0.0), 0.0).unwrap();
     let mut velar = Vec::new();
     for k in 0..(duration / dt).round() as usize {
@@ -300,7 +300,7 @@ fn run_checked(
         assert!(st.q.iter().chain(&st.v).all(|v| v.is_finite()));
         let kinetic: f64 =
             st.v.iter()
-                .zip(&sim.system.mass)
+                .zip(&sim.system().mass)
                 .map(|(v, m)| 0.5 * m * v * v)
                 .sum();
         assert!(kinetic < 1.0, "kinetic energy {kinetic} J at t = {}", st.t);
@@ -309,7 +309,7 @@ fn run_checked(
                 continue;
             };
             // A soft velum yields by design; it must not be pushed through its own thickness.
-            let limit = if e.name.contains("palate") && soft_velum(&sim.model.speaker) {
+            let limit = if e.name.contains("palate") && soft_velum(&sim.model().speaker) {
                 5.0
             } else {
                 0.1
@@ -433,7 +433,7 @@ fn all_units_fully_active_with_contact_stay_stable() {
         ..Default::default()
     });
     let all = [1.0; 18];
-    sim.q = sim.rest_q();
+    sim.reset_to_rest();
     let st = sim.equilibrate(&all, 0.0).unwrap();
     assert!(st.converged, "{st:?}");
     let stat = sim.posture();
@@ -453,7 +453,7 @@ fn invert(
 ) {
     use glossa::control::tract::{reach_tract, TractReachOptions, TractTarget};
     let mut sim = articulating();
-    let ext = Extractor::new(&sim.model);
+    let ext = Extractor::new(sim.model());
     let opts = TractReachOptions {
         a_max: 0.7,
         seeds: glossa::control::targets::seed_patterns(),
@@ -465,7 +465,7 @@ fn invert(
     let reached = ext.extract_sim(&sim).unwrap();
     (
         r,
-        constrictions(&reached, &Landmarks::new(&sim.model.speaker)),
+        constrictions(&reached, &Landmarks::new(&sim.model().speaker)),
     )
 }
 

@@ -27,7 +27,7 @@ fn act(unit: &str, a: f64) -> [f64; N_UNITS] {
 fn min_det(sim: &Simulator) -> (usize, f64) {
     let x = sim.positions();
     let mut worst = (0, f64::INFINITY);
-    for (e, el) in sim.model.elements.iter().enumerate() {
+    for (e, el) in sim.model().elements.iter().enumerate() {
         let xe: [Vector3<f64>; 8] = std::array::from_fn(|a| x[el.nodes[a]]);
         for g in 0..8 {
             let d = el.deformation_gradient(&xe, g).determinant();
@@ -42,7 +42,7 @@ fn min_det(sim: &Simulator) -> (usize, f64) {
 
 fn mean_tongue_x_cm(sim: &Simulator) -> f64 {
     let x = sim.positions();
-    sim.model.posture_points[..11]
+    sim.model().posture_points[..11]
         .iter()
         .map(|&p| x[p].x * 100.0)
         .sum::<f64>()
@@ -93,7 +93,7 @@ fn artisynth_rest_under_gravity() {
     let st = sim
         .equilibrate(&[0.0; N_UNITS], 0.0)
         .expect("rest converges");
-    assert!(st.converged && sim.q.iter().all(|v| v.is_finite()));
+    assert!(st.converged && sim.is_finite());
     let (e, d) = min_det(&sim);
     eprintln!(
         "rest: {} iterations, residual {:.2e}, {:.1} ms, sag of posture mean {:.3} cm, min det F {d:.3} (element {e})",
@@ -102,9 +102,9 @@ fn artisynth_rest_under_gravity() {
         st.wall_ms,
         {
             let x = sim.positions();
-            sim.model.posture_points[..11]
+            sim.model().posture_points[..11]
                 .iter()
-                .map(|&p| (x[p].y - sim.model.points.rest[p].y) * 100.0)
+                .map(|&p| (x[p].y - sim.model().points.rest[p].y) * 100.0)
                 .sum::<f64>()
                 / 11.0
         }
@@ -124,7 +124,7 @@ fn artisynth_ggp_advances_tongue() {
         "GGp 0.2: {} iterations, {:.1} ms, mean posture x {x0:.3} -> {x1:.3} cm",
         st.iterations, st.wall_ms
     );
-    assert!(sim.q.iter().all(|v| v.is_finite()));
+    assert!(sim.is_finite());
     assert!(x1 > x0, "GGp moves the tongue anterior: {x0} -> {x1}");
 }
 
@@ -141,7 +141,7 @@ fn artisynth_hard_case_strong_ggp() {
                 "hard case: CONVERGED in {} iterations ({:.1} ms, {} line-search cuts, {} shifts), min det F {d:.4} at element {e}, mean posture x {:.3} cm",
                 st.iterations, st.wall_ms, st.line_search_cuts, st.shifts, mean_tongue_x_cm(&sim)
             );
-            assert!(sim.q.iter().all(|v| v.is_finite()), "no NaN");
+            assert!(sim.is_finite(), "no NaN");
             assert!(
                 d > 0.0 && !d.is_nan(),
                 "no inverted element (min det {d} at {e})"
@@ -163,20 +163,20 @@ fn artisynth_hard_case_strong_ggp() {
 fn artisynth_static_matches_dynamic() {
     let Some(m) = model() else { return };
     let mut sim = Simulator::new(m, &EffectOptions::default());
-    sim.stepping.integrator = Integrator::Trapezoidal;
+    sim.step_options_mut().integrator = Integrator::Trapezoidal;
     sim.equilibrate(&[0.0; N_UNITS], 0.0).expect("rest");
-    let rest = sim.q.clone();
+    let rest = sim.q().to_vec();
     let a = act("GGp", 0.2);
     sim.equilibrate(&a, 0.0).expect("static GGp 0.2");
     let xs = sim.positions();
-    sim.q = rest;
+    sim.set_q(&rest);
     let mut st = sim.start_dynamic(&a, 0.0).expect("start");
     for _ in 0..40 {
         sim.step(&mut st, &a, 0.005).expect("step");
     }
     let xd = sim.positions();
     let d: Vec<f64> = sim
-        .model
+        .model()
         .posture_points
         .iter()
         .map(|&p| (xs[p] - xd[p]).norm() * 100.0)

@@ -58,8 +58,8 @@ fn tangent_and_forces_match_finite_differences_on_the_soft_velum() {
         "the dorsum must press into the velum ({pressed} mm)"
     );
     // Forces are −∂E/∂q: central differences of the energy along random directions.
-    let q0 = s.q.clone();
-    let sys = &mut s.system;
+    let q0 = s.q().to_vec();
+    let sys = &mut s;
     let mut ev = sys.new_eval();
     sys.evaluate(&q0, &a, 0.0, false, &mut ev).unwrap();
     let h = 1e-7;
@@ -67,7 +67,7 @@ fn tangent_and_forces_match_finite_differences_on_the_soft_velum() {
         let v: Vec<f64> = (0..q0.len())
             .map(|i| (((i * 7919 + trial * 104729) % 1000) as f64 / 1000.0) - 0.5)
             .collect();
-        let energy = |sys: &mut glossa::system::System, sign: f64| {
+        let energy = |sys: &mut Simulator, sign: f64| {
             let q: Vec<f64> = q0.iter().zip(&v).map(|(q, d)| q + sign * h * d).collect();
             let mut e = sys.new_eval();
             sys.evaluate(&q, &a, 0.0, false, &mut e).unwrap();
@@ -87,9 +87,9 @@ fn tangent_and_forces_match_finite_differences_on_the_soft_velum() {
 /// K v against central differences of the forces along random directions.
 fn check_tangent(s: &mut Simulator, a: &[f64; 18]) {
     let a = *a;
-    let q0 = s.q.clone();
+    let q0 = s.q().to_vec();
     let n = q0.len();
-    let sys = &mut s.system;
+    let sys = s;
     let mut ev = sys.new_eval();
     sys.evaluate(&q0, &a, 0.0, true, &mut ev).unwrap();
     let k: Vec<f64> = ev.kf.iter().zip(&ev.ko).map(|(x, y)| x + y).collect();
@@ -105,7 +105,7 @@ fn check_tangent(s: &mut Simulator, a: &[f64; 18]) {
         let norm = v.iter().map(|x| x * x).sum::<f64>().sqrt();
         v.iter_mut().for_each(|x| *x /= norm);
         let mut kv = vec![0.0; n];
-        let p = &sys.pattern;
+        let p = &sys.system().pattern;
         sym_upper_matvec(n, &p.col_ptr, &p.row_idx, &k, &v, &mut kv);
         let h = 1e-8;
         let qp: Vec<f64> = q0.iter().zip(&v).map(|(q, d)| q + h * d).collect();
@@ -150,9 +150,9 @@ fn reused_factorisation_reaches_the_exact_newton_equilibrium() {
     for (k, a) in patterns.iter().enumerate() {
         for from_rest in [false, true] {
             if from_rest {
-                fast.q = fast.rest_q();
+                fast.reset_to_rest();
             }
-            exact.q = exact.rest_q();
+            exact.reset_to_rest();
             let st = fast.equilibrate(a, 0.0).unwrap();
             exact.equilibrate(a, 0.0).unwrap();
             let worst_cm = fast

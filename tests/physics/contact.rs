@@ -143,7 +143,7 @@ fn tongue_closure_against_palate_saturates() {
         let mut s = Simulator::new(Model::default_model(1).unwrap(), &opts);
         let mut postures = Vec::new();
         for g in [0.7, 1.0] {
-            s.q = s.rest_q();
+            s.reset_to_rest();
             let st = s
                 .equilibrate(&pattern(g), 0.0)
                 .unwrap_or_else(|e| panic!("contact {contact}, GGp {g}: {e}"));

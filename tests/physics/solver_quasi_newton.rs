@@ -25,7 +25,7 @@ fn quasi_newton_lands_on_exact_newton_for_every_bench_pattern() {
     let mut exact = common::exact_newton_sim(&EffectOptions::default());
     let mut warm = Simulator::new(Model::default_model(1).unwrap(), &EffectOptions::default());
     let mut cold = Simulator::new(Model::default_model(1).unwrap(), &EffectOptions::default());
-    cold.statics.quasi_newton.rest_cache = false;
+    cold.quasi_newton_mut().rest_cache = false;
     let (mut f_warm, mut f_cold) = (0, 0);
     // On the thesis's force scale (as `common::act`).
     let pats: Vec<_> = bench_patterns()
@@ -33,10 +33,10 @@ fn quasi_newton_lands_on_exact_newton_for_every_bench_pattern() {
         .map(|a| a.map(|v| v / common::law_gain()))
         .collect();
     for (k, a) in pats.iter().enumerate() {
-        exact.q = exact.rest_q();
+        exact.reset_to_rest();
         exact.equilibrate(a, 0.0).unwrap();
         for (s, f) in [(&mut warm, &mut f_warm), (&mut cold, &mut f_cold)] {
-            s.q = s.rest_q();
+            s.reset_to_rest();
             let st = s.equilibrate(a, 0.0).unwrap();
             assert!(st.converged && st.residual < 1e-7);
             *f += st.factorizations;
@@ -62,14 +62,14 @@ fn a_solve_from_rest_does_not_depend_on_earlier_solves() {
     assert!(!st0.rest_cache_hit);
     let mut used = Simulator::new(Model::default_model(1).unwrap(), &EffectOptions::default());
     for b in [act(&[("JO", 0.5)]), act(&[("HG", 0.3), ("MH", 0.6)])] {
-        used.q = used.rest_q();
+        used.reset_to_rest();
         used.equilibrate(&b, 0.0).unwrap();
     }
-    used.q = used.rest_q();
+    used.reset_to_rest();
     let st1 = used.equilibrate(&a, 0.0).unwrap();
     assert!(st1.rest_cache_hit);
     assert_eq!(st1.factorizations, st0.factorizations - 1);
-    assert_eq!(fresh.q, used.q, "same equilibrium bit for bit");
+    assert_eq!(fresh.q(), used.q(), "same equilibrium bit for bit");
 }
 
 /// The case that broke the first L-BFGS attempt: the /i/-like closure pressed into the palate
@@ -78,16 +78,16 @@ fn a_solve_from_rest_does_not_depend_on_earlier_solves() {
 fn contact_closure_converges_to_exact_newton() {
     let opts = common::effects_with_contact(true);
     let mut exact = Simulator::new(Model::default_model(1).unwrap(), &opts);
-    exact.newton.lagged = false;
+    exact.newton_options_mut().lagged = false;
     let mut warm = Simulator::new(Model::default_model(1).unwrap(), &opts);
     let mut cold = Simulator::new(Model::default_model(1).unwrap(), &opts);
-    cold.statics.quasi_newton.rest_cache = false;
+    cold.quasi_newton_mut().rest_cache = false;
     for g in [0.7, 1.0] {
         let a = common::closure_pattern(g);
-        exact.q = exact.rest_q();
+        exact.reset_to_rest();
         exact.equilibrate(&a, 0.0).unwrap();
         for s in [&mut warm, &mut cold] {
-            s.q = s.rest_q();
+            s.reset_to_rest();
             let st = s.equilibrate(&a, 0.0).unwrap();
             let d = worst_cm(s, &exact);
             eprintln!(

@@ -12,9 +12,9 @@ use common::act;
 
 /// 40 steps of 5 ms from the rest equilibrium: the posture after every step.
 fn trajectory(s: &mut Simulator, a: &[f64; N_UNITS], opt: StepOptions) -> Vec<Posture> {
-    s.q = s.rest_q();
+    s.reset_to_rest();
     s.equilibrate(&[0.0; N_UNITS], 0.0).unwrap();
-    s.stepping = opt;
+    s.set_step_options(opt);
     let mut st = s.start_dynamic(a, 0.0).unwrap();
     (0..40)
         .map(|_| {
@@ -42,7 +42,7 @@ fn check(a: [f64; N_UNITS], contact: bool, label: &str) {
     let mut s = Simulator::new(Model::default_model(1).unwrap(), &opts);
     s.equilibrate(&a, 0.0).unwrap();
     let stat = s.posture();
-    s.q = s.rest_q();
+    s.reset_to_rest();
     s.equilibrate(&[0.0; N_UNITS], 0.0).unwrap();
     let d0 = s.posture().max_distance(&stat);
     let semi = trajectory(&mut s, &a, StepOptions::semi_implicit_tracking());
@@ -105,9 +105,9 @@ fn semi_implicit_settles_on_the_static_equilibrium_with_contact() {
 #[test]
 fn fast_path_start_cache_changes_no_result() {
     let run = |s: &mut Simulator, a: &[f64; N_UNITS], dt: f64| -> (Vec<f64>, usize) {
-        s.q = s.rest_q();
+        s.reset_to_rest();
         s.equilibrate(&[0.0; N_UNITS], 0.0).unwrap();
-        s.stepping = StepOptions::semi_implicit();
+        s.set_step_options(StepOptions::semi_implicit());
         let mut st = s.start_dynamic(a, 0.0).unwrap();
         let first = s.step(&mut st, a, dt).unwrap().factorizations;
         for _ in 1..20 {
@@ -143,10 +143,10 @@ fn fast_path_carried_damping_matches_the_mat_vec() {
         let run = |carry: bool| -> Vec<f64> {
             let mut s = Simulator::new(Model::default_model(1).unwrap(), &Default::default());
             s.equilibrate(&[0.0; N_UNITS], 0.0).unwrap();
-            s.stepping = StepOptions {
+            s.set_step_options(StepOptions {
                 carry_damping: carry,
                 ..StepOptions::semi_implicit()
-            };
+            });
             let mut st = s.start_dynamic(&a, 0.0).unwrap();
             for _ in 0..200 {
                 s.step(&mut st, &a, 0.005).unwrap();
@@ -177,9 +177,9 @@ fn passive_start_is_renewed_when_its_secant_fails() {
         (act(&[("GGp", 0.3)]), false),
         (act(&[("GGp", 0.7), ("MH", 0.5), ("JC", 0.5)]), true),
     ] {
-        s.q = s.rest_q();
+        s.reset_to_rest();
         s.equilibrate(&[0.0; N_UNITS], 0.0).unwrap();
-        s.stepping = StepOptions::semi_implicit();
+        s.set_step_options(StepOptions::semi_implicit());
         let mut st = s.start_dynamic(&pattern, 0.0).unwrap();
         s.step(&mut st, &pattern, 0.005).unwrap();
         let second = s.step(&mut st, &pattern, 0.005).unwrap();

@@ -27,7 +27,7 @@ fn kinetic(s: &Simulator, st: &DynState) -> f64 {
     0.5 * st
         .v
         .iter()
-        .zip(&s.system.mass)
+        .zip(&s.system().mass)
         .map(|(v, m)| m * v * v)
         .sum::<f64>()
 }
@@ -39,7 +39,7 @@ fn run_dynamic(
     duration: f64,
     pattern: &dyn Fn(f64) -> [f64; N_UNITS],
 ) -> DynState {
-    s.q = s.rest_q();
+    s.reset_to_rest();
     s.equilibrate(&ZERO, -1.0).unwrap();
     let mut st = s.start_dynamic(&pattern(0.0), 0.0).unwrap();
     let steps = (duration / dt).round() as usize;
@@ -66,8 +66,7 @@ fn run_dynamic(
             }
         }
     }
-    s.system
-        .check(&st.q, &pattern(st.t), st.t)
+    s.check(&st.q, &pattern(st.t), st.t)
         .expect("no inverted element at the end");
     eprintln!("  peak kinetic energy {e_max:.3e} J");
     st
@@ -127,9 +126,9 @@ fn case1b_strongest_pattern_nearly_incompressible_converges() {
         let v0 = s.tongue_volume();
         let st = s.equilibrate(&a, 0.0).unwrap();
         let dv = s.tongue_volume() / v0 - 1.0;
-        let mut ev = s.system.new_eval();
-        let q = s.q.clone();
-        s.system.evaluate(&q, &a, 0.0, false, &mut ev).unwrap();
+        let mut ev = s.new_eval();
+        let q = s.q().to_vec();
+        s.evaluate(&q, &a, 0.0, false, &mut ev).unwrap();
         let residual = ev.force.iter().fold(0.0f64, |m, f| m.max(f.abs()));
         eprintln!(
             "ν {nu}: {} iterations, {} factorisations, {} multiplier updates, volume change \
@@ -196,10 +195,10 @@ fn case3_large_and_small_time_steps_agree() {
     let stat = s.posture();
     run_dynamic(&mut s, 0.010, 0.3, &|_| a);
     let big = s.posture();
-    s.stepping.lagged = true;
+    s.step_options_mut().lagged = true;
     run_dynamic(&mut s, 0.0001, 0.3, &|_| a);
     let small = s.posture();
-    s.stepping.lagged = false;
+    s.step_options_mut().lagged = false;
     eprintln!(
         "dt 10 ms vs static {:.5} cm; dt 0.1 ms vs static {:.5} cm",
         big.max_distance(&stat),
@@ -313,10 +312,11 @@ fn case6_level3_mesh() {
     );
     eprintln!(
         "level 3: {} dofs, {} iterations, {:.0} ms",
-        s.system.n_dofs(),
+        s.n_dofs(),
         st.iterations,
         st.wall_ms
     );
     assert!(st.converged && finite(&s.posture()));
-    s.system.check(&s.q.clone(), &ZERO, 0.0).unwrap();
+    let q = s.q().to_vec();
+    s.check(&q, &ZERO, 0.0).unwrap();
 }

@@ -17,7 +17,7 @@ fn sim(opts: &EffectOptions) -> Simulator {
 
 /// Rest under gravity, then the pattern, from the rest configuration.
 fn equilibrium(s: &mut Simulator, a: &[f64; N_UNITS]) -> Posture {
-    s.q = s.rest_q();
+    s.reset_to_rest();
     s.equilibrate(a, 0.0).unwrap_or_else(|e| panic!("{e}"));
     let p = s.posture();
     assert!(p.to_vec().iter().all(|v| v.is_finite()));
@@ -101,7 +101,7 @@ fn equilibrium_is_unique_from_different_starts() {
     ];
     let mut finals = Vec::new();
     for a0 in starts {
-        s.q = s.rest_q();
+        s.reset_to_rest();
         s.equilibrate(&a0, 0.0).unwrap();
         s.equilibrate(&target, 0.0).unwrap();
         finals.push(s.posture());
@@ -119,7 +119,7 @@ fn every_unit_converges_at_strong_activation() {
     for (u, name) in UNIT_NAMES.iter().enumerate() {
         let mut a = ZERO;
         a[u] = 0.8;
-        s.q = s.rest_q();
+        s.reset_to_rest();
         let st = s
             .equilibrate(&a, 0.0)
             .unwrap_or_else(|e| panic!("{name} at 0.8: {e}"));
@@ -154,7 +154,7 @@ fn static_and_dynamic_equilibria_agree() {
     let mut s = sim(&EffectOptions::default());
     let a = act(&[("GGp", 0.2), ("MH", 0.1)]);
     let stat = equilibrium(&mut s, &a);
-    s.q = s.rest_q();
+    s.reset_to_rest();
     s.equilibrate(&ZERO, 0.0).unwrap();
     let mut st = s.start_dynamic(&a, 0.0).unwrap();
     for _ in 0..40 {
@@ -171,14 +171,14 @@ fn static_and_dynamic_equilibria_agree() {
 fn response_times_to_80_percent() {
     let mut s = sim(&EffectOptions::default());
     let rest = equilibrium(&mut s, &ZERO);
-    let q_rest = s.q.clone();
+    let q_rest = s.q().to_vec();
     let mut times = Vec::new();
     for (u, name) in UNIT_NAMES.iter().enumerate() {
         let mut a = ZERO;
         a[u] = 0.2;
         let target = equilibrium(&mut s, &a);
         let d_eq = target.distance(&rest);
-        s.q = q_rest.clone();
+        s.set_q(&q_rest);
         let mut st = s.start_dynamic(&a, 0.0).unwrap();
         let mut t80 = None;
         for k in 1..=60 {

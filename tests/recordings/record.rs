@@ -285,7 +285,7 @@ fn acoustic_frames(
         "glossa-record-cadence-{}-{acoustics:?}.rrd",
         std::process::id()
     ));
-    sim.q = rest.to_vec();
+    sim.set_q(rest);
     let opts = RecordOptions {
         field: Field::Displacement,
         acoustics,
@@ -321,7 +321,7 @@ fn acoustic_frames(
 fn acoustics_follow_their_cadence_and_the_last_frame_has_them() {
     let mut sim = Simulator::new(Model::default_model(1).unwrap(), &EffectOptions::default());
     sim.equilibrate(&[0.0; N_UNITS], 0.0).unwrap();
-    let rest = sim.q.clone();
+    let rest = sim.q().to_vec();
     assert_eq!(
         acoustic_frames(&mut sim, &rest, 5, Acoustics::Every(2)),
         [0, 2, 4]

@@ -11,15 +11,15 @@ use std::time::Instant;
 pub fn bench() -> serde_json::Value {
     let model = Model::default_model(1).expect("default model builds");
     let sim = Simulator::new(model, &EffectOptions::default());
-    let ex = Extractor::new(&sim.model);
+    let ex = Extractor::new(sim.model());
     let x = sim.positions();
-    let walls = Walls::from_speaker(&sim.model.speaker, 0.0);
+    let walls = Walls::from_speaker(&sim.model().speaker, 0.0);
     let reps = 200;
     let _ = ex.extract(&walls, &x);
     let mut t: Vec<f64> = (0..reps)
         .map(|_| {
             let s = Instant::now();
-            let w = Walls::from_speaker(&sim.model.speaker, 0.0);
+            let w = Walls::from_speaker(&sim.model().speaker, 0.0);
             std::hint::black_box(ex.extract(&w, &x).expect("extraction"));
             s.elapsed().as_secs_f64() * 1e3
         })

@@ -176,8 +176,14 @@ impl Extractor {
 
     /// The simulator's current configuration.
     pub fn extract_sim(&self, sim: &Simulator) -> Result<TractAreas> {
-        let theta = sim.model.points.layout.jaw.map(|j| sim.q[j]).unwrap_or(0.0);
-        self.extract_model(&sim.model, &sim.positions(), theta)
+        let theta = sim
+            .model()
+            .points
+            .layout
+            .jaw
+            .map(|j| sim.q()[j])
+            .unwrap_or(0.0);
+        self.extract_model(sim.model(), &sim.positions(), theta)
     }
 
     /// The simulator's area function from the glottis with lip tube `lip` appended: the tract
