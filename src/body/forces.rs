@@ -1,5 +1,5 @@
 //! Gravity on lumped masses and external point forces.
-use crate::effect::{Effect, EvalCtx, EvalError};
+use crate::effect::{Effect, EffectKind, EvalCtx, EvalError};
 use crate::system::assembly::{Assembly, PatternBuilder};
 use nalgebra::Vector3;
 
@@ -20,6 +20,9 @@ pub struct GravityEffect {
 impl Effect for GravityEffect {
     fn name(&self) -> String {
         "gravity".into()
+    }
+    fn kind(&self) -> EffectKind {
+        EffectKind::Gravity
     }
     fn declare(&mut self, _pb: &mut PatternBuilder) {}
     fn evaluate(&mut self, ctx: &EvalCtx, asm: &mut Assembly) -> Result<(), EvalError> {
@@ -48,6 +51,9 @@ pub struct PointForceEffect {
 impl Effect for PointForceEffect {
     fn name(&self) -> String {
         format!("force {}", self.label)
+    }
+    fn kind(&self) -> EffectKind {
+        EffectKind::PointForce
     }
     fn declare(&mut self, _pb: &mut PatternBuilder) {}
     fn evaluate(&mut self, ctx: &EvalCtx, asm: &mut Assembly) -> Result<(), EvalError> {

@@ -1,6 +1,6 @@
 //! The hyoid's elastic suspension: the infra- and suprahyoid tissues and the larynx below hold the
 //! hyoid near its rest place; modelled as linear springs on its three translations.
-use crate::effect::{Effect, EvalCtx, EvalError};
+use crate::effect::{Effect, EffectKind, EvalCtx, EvalError};
 use crate::system::assembly::{Assembly, PatternBuilder};
 
 /// Linear springs holding the hyoid's three translations at its rest place.
@@ -26,6 +26,9 @@ impl HyoidSuspensionEffect {
 impl Effect for HyoidSuspensionEffect {
     fn name(&self) -> String {
         "hyoid suspension".into()
+    }
+    fn kind(&self) -> EffectKind {
+        EffectKind::HyoidSuspension
     }
     fn declare(&mut self, pb: &mut PatternBuilder) {
         for c in 0..3 {

@@ -2,7 +2,7 @@
 //! Passive joint stiffness k (ligaments, capsule and resting tone) about the rest angle, a preload
 //! that holds the jaw's own weight at rest (tonic closer activity), and a unilateral teeth stop
 //! at θ_min so that JC closes the mouth until the incisors meet and no further.
-use crate::effect::{Effect, EvalCtx, EvalError};
+use crate::effect::{Effect, EffectKind, EvalCtx, EvalError};
 use crate::system::assembly::{Assembly, PatternBuilder};
 
 /// The jaw's hinge joint on its one DOF θ (rad, + opens): passive stiffness about rest, the
@@ -51,6 +51,9 @@ pub fn teeth_stop_moment(theta: f64, theta_min: f64, stop_stiffness: f64) -> f64
 impl Effect for JawHingeEffect {
     fn name(&self) -> String {
         "jaw hinge".into()
+    }
+    fn kind(&self) -> EffectKind {
+        EffectKind::JawHinge
     }
     fn declare(&mut self, pb: &mut PatternBuilder) {
         self.slot = pb.dof_slot(self.dof, self.dof);

@@ -4,7 +4,7 @@
 //! the velum. The surface is fixed to the skull or rides on the jaw, which then receives the
 //! reaction torque.
 use super::surface::ContactSurface;
-use crate::effect::{Effect, EvalCtx, EvalError};
+use crate::effect::{ContactReadout, Effect, EffectKind, EvalCtx, EvalError, Readout};
 use crate::system::assembly::{Assembly, PatternBuilder, SlotRef};
 use crate::system::points::Hinge;
 use nalgebra::{Matrix3, Vector3};
@@ -120,8 +120,8 @@ impl Effect for ContactEffect {
     fn name(&self) -> String {
         format!("contact {}", self.label)
     }
-    fn is_contact(&self) -> bool {
-        true
+    fn kind(&self) -> EffectKind {
+        EffectKind::Contact
     }
     fn declare(&mut self, pb: &mut PatternBuilder) {
         self.slots = self.nodes.iter().map(|&n| pb.slot(n, n)).collect();
@@ -133,11 +133,11 @@ impl Effect for ContactEffect {
     fn queries(&self) -> u64 {
         self.queries
     }
-    fn readout(&self) -> Option<serde_json::Value> {
-        Some(serde_json::json!({
-            "nodes_in_contact": self.active,
-            "max_penetration_mm": self.max_penetration * 1e3,
-            "force_n": [self.total_force.x, self.total_force.y, self.total_force.z],
+    fn readout(&self) -> Option<Readout> {
+        Some(Readout::Contact(ContactReadout {
+            nodes_in_contact: self.active,
+            max_penetration_mm: self.max_penetration * 1e3,
+            force_n: [self.total_force.x, self.total_force.y, self.total_force.z],
         }))
     }
     fn evaluate(&mut self, ctx: &EvalCtx, asm: &mut Assembly) -> Result<(), EvalError> {

@@ -6,7 +6,7 @@
 use super::hex8::Hex8Ref;
 use super::material::{cofactor, Volumetric};
 use super::tissue::{declare_elements, scatter_element};
-use crate::effect::{Effect, EvalCtx, EvalError};
+use crate::effect::{Effect, EffectKind, EvalCtx, EvalError};
 use crate::system::assembly::{Assembly, PatternBuilder, SlotRef};
 use nalgebra::{Matrix3, Vector3};
 use std::sync::Arc;
@@ -99,8 +99,8 @@ impl Effect for MeanDilatationEffect {
     fn declare(&mut self, pb: &mut PatternBuilder) {
         self.slots = declare_elements(&self.elements, pb);
     }
-    fn is_fem(&self) -> bool {
-        true
+    fn kind(&self) -> EffectKind {
+        EffectKind::Incompressibility
     }
     fn evaluate(&mut self, ctx: &EvalCtx, asm: &mut Assembly) -> Result<(), EvalError> {
         let want_k = asm.want_stiffness;

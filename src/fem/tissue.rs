@@ -4,7 +4,7 @@ use super::hex8::Hex8Ref;
 use super::incompressibility::{add_mean_dilatation, mean_dilatation, Augmented};
 use super::kernel::{self, ElemK, ElemSoa, ElemX, FastLaw, Kernel, Sink};
 use super::material::{add_tangent_blocks, Material, Tangent, Volumetric};
-use crate::effect::{Effect, EvalCtx, EvalError};
+use crate::effect::{Effect, EffectKind, EvalCtx, EvalError};
 use crate::system::assembly::{Assembly, PatternBuilder, SlotRef};
 use nalgebra::{Matrix3, Vector3};
 use std::sync::Arc;
@@ -206,8 +206,8 @@ impl Effect for TissueEffect {
     fn declare(&mut self, pb: &mut PatternBuilder) {
         self.slots = declare_elements(&self.elements, pb);
     }
-    fn is_fem(&self) -> bool {
-        true
+    fn kind(&self) -> EffectKind {
+        EffectKind::Tissue
     }
     fn has_multipliers(&self) -> bool {
         self.augmented.is_some()

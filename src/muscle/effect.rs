@@ -2,7 +2,7 @@
 //! elements by trilinear weights, or bone points), each segment a Hill element that carries the
 //! fibre's share of the unit's F_max (Eq. 2.8).
 use super::hill::{sigma_passive, HillLaw};
-use crate::effect::{Effect, EvalCtx, EvalError};
+use crate::effect::{Effect, EffectKind, EvalCtx, EvalError, MuscleReadout, Readout};
 use crate::system::assembly::{Assembly, PatternBuilder, SlotRef};
 use nalgebra::{Matrix3, Vector3};
 
@@ -139,7 +139,10 @@ impl Effect for MuscleUnitEffect {
     fn name(&self) -> String {
         format!("muscle {}", self.name)
     }
-    fn readout(&self) -> Option<serde_json::Value> {
+    fn kind(&self) -> EffectKind {
+        EffectKind::Muscle
+    }
+    fn readout(&self) -> Option<Readout> {
         let strains = self.state.iter().map(|s| s.strain);
         let min = strains.clone().fold(f64::INFINITY, f64::min);
         let max = strains.fold(f64::NEG_INFINITY, f64::max);
@@ -149,15 +152,13 @@ impl Effect for MuscleUnitEffect {
             .filter(|s| s.strain <= self.law.eps_min || s.strain >= super::hill::EPS_MAX)
             .count();
         let tension = self.state.iter().map(|s| s.tension).fold(0.0, f64::max);
-        Some(serde_json::json!({
-            "min_strain": min, "max_strain": max,
-            "segments_beyond_range": beyond, "segments": self.state.len(),
-            "max_tension_n": tension,
+        Some(Readout::Muscle(MuscleReadout {
+            min_strain: min,
+            max_strain: max,
+            segments_beyond_range: beyond,
+            segments: self.state.len(),
+            max_tension_n: tension,
         }))
-    }
-    fn is_fem(&self) -> bool {
-        // Muscle fibres live inside the FEM model (ArtiSynth's FemMuscleModel); damping sees them.
-        true
     }
     fn declare(&mut self, pb: &mut PatternBuilder) {
         for s in &mut self.segments {

@@ -34,7 +34,7 @@ pub struct PatternBuilder {
 impl PatternBuilder {
     /// The stiffness class of the slots declared next (as [`Assembly::set_fem`]): each class
     /// clears and maps only its own slots, so an effect must declare under the class it
-    /// evaluates in ([`crate::system::System::new`] sets it from `Effect::is_fem`).
+    /// evaluates in ([`crate::system::System::new`] sets it from `EffectKind::is_fem`).
     pub fn set_fem(&mut self, fem: bool) {
         self.class_bit = if fem { 1 } else { 2 };
     }

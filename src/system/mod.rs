@@ -6,7 +6,7 @@ pub mod build;
 pub mod points;
 pub mod rig;
 
-use crate::effect::{Effect, EvalCtx, EvalError};
+use crate::effect::{ContactReadout, Effect, EffectKind, EvalCtx, EvalError, Readout};
 use crate::muscle::units::N_UNITS;
 use assembly::{Assembly, Pattern, PatternBuilder};
 use nalgebra::Vector3;
@@ -26,7 +26,14 @@ pub struct EffectStats {
     pub queries: u64,
     /// The effect's own read-out from the last evaluation, if it has one.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub readout: Option<serde_json::Value>,
+    pub readout: Option<Readout>,
+}
+
+impl EffectStats {
+    /// The read-out of a contact effect (None for the others).
+    pub fn contact(&self) -> Option<&ContactReadout> {
+        self.readout.as_ref()?.contact()
+    }
 }
 
 /// Model points, the effects acting on them and the fixed sparse pattern: evaluates the
@@ -86,7 +93,7 @@ impl System {
     ) -> System {
         let mut pb = PatternBuilder::default();
         for e in effects.iter_mut() {
-            pb.set_fem(e.is_fem());
+            pb.set_fem(e.kind().is_fem());
             e.declare(&mut pb);
         }
         let pattern = Pattern::build(pb, &points);
@@ -156,7 +163,7 @@ impl System {
         };
         for (e, st) in self.effects.iter_mut().zip(self.stats.iter_mut()) {
             let t0 = Instant::now();
-            self.asm.set_fem(e.is_fem());
+            self.asm.set_fem(e.kind().is_fem());
             let r = e.evaluate(&ctx, &mut self.asm);
             st.calls += 1;
             st.ms += t0.elapsed().as_secs_f64() * 1e3;
@@ -244,7 +251,7 @@ impl System {
 
     /// Whether any effect is a unilateral contact.
     pub fn has_contact(&self) -> bool {
-        self.effects.iter().any(|e| e.is_contact())
+        self.effects.iter().any(|e| e.kind() == EffectKind::Contact)
     }
 
     /// Find the effect of a type by downcasting its name (read-out helpers use this).

@@ -305,7 +305,7 @@ fn run_checked(
                 .sum();
         assert!(kinetic < 1.0, "kinetic energy {kinetic} J at t = {}", st.t);
         for e in sim.effect_stats() {
-            let Some(p) = e.readout.as_ref().and_then(|r| r.get("max_penetration_mm")) else {
+            let Some(p) = e.contact().map(|c| c.max_penetration_mm) else {
                 continue;
             };
             // A soft velum yields by design; it must not be pushed through its own thickness.
@@ -314,7 +314,6 @@ fn run_checked(
             } else {
                 0.1
             };
-            let p = p.as_f64().unwrap();
             assert!(p < limit, "{}: penetration {p} mm at t = {}", e.name, st.t);
         }
         let tract = ext.extract_sim(sim).unwrap();
@@ -396,7 +395,7 @@ fn velar_closure_on_the_soft_velum() {
     let pressed = soft
         .effect_stats()
         .iter()
-        .filter_map(|e| e.readout.as_ref()?.get("max_penetration_mm")?.as_f64())
+        .filter_map(|e| Some(e.contact()?.max_penetration_mm))
         .fold(0.0, f64::max);
     assert!(pressed > 0.5 && pressed < 5.0, "{pressed} mm");
     let rigid = Shape::of(&mut with_velum(VelumLayer::Rigid), VELAR_SEAL);

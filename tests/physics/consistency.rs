@@ -22,9 +22,8 @@ fn tangent_matches_finite_differences_with_contact() {
     let in_contact: usize = s
         .effect_stats()
         .iter()
-        .filter_map(|e| e.readout.as_ref())
-        .filter_map(|r| r.get("nodes_in_contact"))
-        .map(|n| n.as_u64().unwrap() as usize)
+        .filter_map(|e| e.contact())
+        .map(|c| c.nodes_in_contact)
         .sum();
     assert!(
         in_contact > 5,
@@ -50,9 +49,9 @@ fn tangent_and_forces_match_finite_differences_on_the_soft_velum() {
         .effect_stats()
         .iter()
         .find(|e| e.name.contains("palate"))
-        .and_then(|e| e.readout.clone())
+        .and_then(|e| e.contact().copied())
         .unwrap();
-    let pressed = palate["max_penetration_mm"].as_f64().unwrap();
+    let pressed = palate.max_penetration_mm;
     assert!(
         pressed > 0.5,
         "the dorsum must press into the velum ({pressed} mm)"

@@ -82,14 +82,10 @@ fn contact_readout(sys: &System) -> (f64, f64, usize) {
         .iter()
         .find(|s| s.name == "contact floor")
         .unwrap()
-        .readout
-        .clone()
+        .contact()
+        .copied()
         .unwrap();
-    (
-        r["force_n"][1].as_f64().unwrap(),
-        r["max_penetration_mm"].as_f64().unwrap(),
-        r["nodes_in_contact"].as_u64().unwrap() as usize,
-    )
+    (r.force_n[1], r.max_penetration_mm, r.nodes_in_contact)
 }
 
 #[test]
@@ -155,18 +151,12 @@ fn tongue_closure_against_palate_saturates() {
                     .iter()
                     .find(|e| e.name == "contact tongue-palate")
                     .unwrap()
-                    .readout
-                    .clone()
+                    .contact()
+                    .copied()
                     .unwrap();
-                assert!(
-                    palate["nodes_in_contact"].as_u64().unwrap() > 0,
-                    "the dorsum reaches the palate"
-                );
-                for e in s.effect_stats().iter().filter_map(|e| e.readout.as_ref()) {
-                    let Some(p) = e.get("max_penetration_mm") else {
-                        continue;
-                    };
-                    assert!(p.as_f64().unwrap() < 0.1);
+                assert!(palate.nodes_in_contact > 0, "the dorsum reaches the palate");
+                for c in s.effect_stats().iter().filter_map(|e| e.contact()) {
+                    assert!(c.max_penetration_mm < 0.1);
                 }
             }
         }

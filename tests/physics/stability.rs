@@ -56,14 +56,9 @@ fn run_dynamic(
         let e = kinetic(s, &st);
         e_max = e_max.max(e);
         assert!(e < 1.0, "kinetic energy {e} J at t = {}", st.t);
-        for r in s.effect_stats().iter().filter_map(|e| e.readout.as_ref()) {
-            if let Some(p) = r.get("max_penetration_mm") {
-                assert!(
-                    p.as_f64().unwrap() < 0.1,
-                    "penetration {p} mm at t = {}",
-                    st.t
-                );
-            }
+        for c in s.effect_stats().iter().filter_map(|e| e.contact()) {
+            let p = c.max_penetration_mm;
+            assert!(p < 0.1, "penetration {p} mm at t = {}", st.t);
         }
     }
     s.check(&st.q, &pattern(st.t), st.t)
@@ -235,14 +230,11 @@ fn case4_fast_closure_into_palate() {
         .iter()
         .find(|e| e.name == "contact tongue-palate")
         .unwrap()
-        .readout
-        .clone()
+        .contact()
+        .copied()
         .unwrap();
-    eprintln!("fast closure: palate {palate}");
-    assert!(
-        palate["nodes_in_contact"].as_u64().unwrap() > 0,
-        "the tongue reached the palate"
-    );
+    eprintln!("fast closure: palate {palate:?}");
+    assert!(palate.nodes_in_contact > 0, "the tongue reached the palate");
 }
 
 /// Case 5: a 20 N step force on the jaw.
