@@ -16,6 +16,7 @@ use crate::control::vowel_table::{parse_table, shipped_table_path, to_table, Tab
 use crate::error::{GlossaError, Result};
 use crate::posture::fits::Workers;
 use crate::system::build::{ContactPair, EffectOptions};
+use crate::table::Row;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::path::{Path, PathBuf};
@@ -108,10 +109,25 @@ fn chunk_path(dir: &Path, c: u64) -> PathBuf {
     dir.join("chunks").join(format!("c{c:06}.csv"))
 }
 
-/// The samples of a chunk file, if it is whole (its last line ends the file).
-fn read_chunk(path: &Path) -> Option<Vec<Sample>> {
-    let text = std::fs::read_to_string(path).ok()?;
-    text.lines().map(Sample::parse).collect()
+/// The samples of a chunk file; `None` when it is missing or was cut short (an unfinished last
+/// line: the chunk is computed again). A bad row anywhere else is an error at its line.
+fn read_chunk(path: &Path) -> Result<Option<Vec<Sample>>> {
+    let text = match std::fs::read_to_string(path) {
+        Ok(t) => t,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+        Err(e) => return Err(io(path)(e)),
+    };
+    let name = path.display().to_string();
+    let last = text.lines().count();
+    let mut samples = Vec::with_capacity(last);
+    for (i, line) in text.lines().enumerate() {
+        match Sample::parse(&Row::split(&name, i + 1, line)) {
+            Ok(s) => samples.push(s),
+            Err(_) if i + 1 == last && !text.ends_with('\n') => return Ok(None),
+            Err(e) => return Err(e),
+        }
+    }
+    Ok(Some(samples))
 }
 
 fn check_meta(dir: &Path, meta: &Meta) -> Result<()> {
@@ -142,13 +158,16 @@ pub fn build(
 ) -> Result<Option<Vec<Sample>>> {
     std::fs::create_dir_all(dir.join("chunks")).map_err(io(dir))?;
     check_meta(dir, meta)?;
-    if let Some(s) = read_chunk(&dir.join(SAMPLES_FILE)) {
+    if let Some(s) = read_chunk(&dir.join(SAMPLES_FILE))? {
         return Ok(Some(s));
     }
     let n_chunks = meta.n.div_ceil(CHUNK);
-    let todo: Vec<u64> = (0..n_chunks)
-        .filter(|&c| read_chunk(&chunk_path(dir, c)).is_none())
-        .collect();
+    let mut todo = Vec::new();
+    for c in 0..n_chunks {
+        if read_chunk(&chunk_path(dir, c))?.is_none() {
+            todo.push(c);
+        }
+    }
     let opts = EffectOptions {
         contact: ContactPair::ALL.to_vec(),
         ..Default::default()
@@ -178,7 +197,7 @@ pub fn build(
     pb.finish_and_clear();
     let mut all = Vec::new();
     for c in 0..n_chunks {
-        all.extend(read_chunk(&chunk_path(dir, c)).ok_or_else(|| {
+        all.extend(read_chunk(&chunk_path(dir, c))?.ok_or_else(|| {
             GlossaError::Invalid(format!("{}: chunk {c} unreadable", dir.display()))
         })?);
     }
@@ -202,7 +221,7 @@ pub fn default_samples(dir: Option<&Path>) -> Result<Vec<Sample>> {
         }
     }
     let dir = dir.map_or_else(|| PathBuf::from(DEFAULT_TABLE_DIR), Path::to_path_buf);
-    if let Some(s) = read_chunk(&dir.join(SAMPLES_FILE)) {
+    if let Some(s) = read_chunk(&dir.join(SAMPLES_FILE))? {
         return Ok(s);
     }
     eprintln!(
@@ -428,4 +447,40 @@ fn print_report(r: &VowelSpaceReport) {
         );
     }
     println!("{:.1} s", r.wall_ms / 1e3);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::acoustics::LipTube;
+
+    fn sample(index: u64) -> Sample {
+        Sample {
+            index,
+            variant: 0,
+            posture: [0.5; 24],
+            lips: LipTube {
+                area_cm2: 1.0,
+                length_cm: 1.5,
+            },
+            formants_hz: [500.0, 1500.0, 2500.0, 3500.0],
+        }
+    }
+
+    #[test]
+    fn a_cut_chunk_is_recomputed_and_a_bad_row_is_an_error_at_its_line() {
+        let dir = std::env::temp_dir().join(format!("glossa-chunk-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("c000000.csv");
+        let whole = format!("{}\n{}\n", sample(0).to_csv(), sample(1).to_csv());
+        std::fs::write(&path, &whole).unwrap();
+        assert_eq!(read_chunk(&path).unwrap(), Some(vec![sample(0), sample(1)]));
+        std::fs::write(&path, &whole[..whole.len() - 20]).unwrap();
+        assert_eq!(read_chunk(&path).unwrap(), None);
+        std::fs::write(&path, format!("1,2,3\n{}\n", sample(1).to_csv())).unwrap();
+        let e = read_chunk(&path).unwrap_err().to_string();
+        assert!(e.starts_with(&format!("{}:1: ", path.display())), "{e}");
+        assert_eq!(read_chunk(&dir.join("absent.csv")).unwrap(), None);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }

@@ -11,14 +11,21 @@
 use super::tract::{LIP_AREA_CM2, LIP_LENGTH_CM};
 use crate::acoustics::area3d::Extractor;
 use crate::acoustics::{formants, LipTube, TractOptions, LIP_SECTION_CM};
+use crate::error::Result;
 use crate::posture::corpus::{sample_activation, solve_from, SplitMix64, Status};
 use crate::posture::pca::to_pca_vector;
 use crate::sim::Simulator;
+use crate::table::Row;
+use std::sync::LazyLock;
 
 /// Lip tubes per posture by default.
 pub const LIPS_PER_POSTURE: usize = 4;
 /// Mixed into the seed of the lip draws, so they are independent of the activation draws.
 const LIP_STREAM: u64 = 0x6c69_7073;
+
+/// Column names of a sample row (what a parse error names).
+static COLUMNS: LazyLock<Vec<String>> =
+    LazyLock::new(|| Sample::header().split(',').map(String::from).collect());
 
 /// One sampled tract: its posture, lip tube and formants.
 #[derive(Debug, Clone, PartialEq)]
@@ -65,17 +72,18 @@ impl Sample {
         s
     }
 
-    /// Parse a row of [`Self::to_csv`].
-    pub fn parse(line: &str) -> Option<Sample> {
-        let f: Vec<&str> = line.split(',').collect();
-        if f.len() != 32 {
-            return None;
-        }
-        let num = |k: usize| f[k].trim().parse::<f64>().ok();
-        let v: Vec<f64> = (2..32).map(num).collect::<Option<_>>()?;
-        Some(Sample {
-            index: f[0].trim().parse().ok()?,
-            variant: f[1].trim().parse().ok()?,
+    /// Parse a row of [`Self::to_csv`]; errors name the row's file and line.
+    pub fn parse(row: &Row) -> Result<Sample> {
+        row.expect_fields(
+            32,
+            "index,variant,lip_area_cm2,lip_length_cm,f1..f4,tx1..jy",
+        )?;
+        let v = (2..32)
+            .map(|k| row.number(k, &COLUMNS[k]))
+            .collect::<Result<Vec<f64>>>()?;
+        Ok(Sample {
+            index: row.integer(0, "index")?,
+            variant: row.integer(1, "variant")?,
             lips: LipTube {
                 area_cm2: v[0],
                 length_cm: v[1],
@@ -178,7 +186,8 @@ mod tests {
             lips: sample_lips(1, 7, 2),
             formants_hz: [501.25, 1500.0, 2500.0, 0.0],
         };
-        assert_eq!(Sample::parse(&s.to_csv()), Some(s.clone()));
+        let csv = s.to_csv();
+        assert_eq!(Sample::parse(&Row::split("t.csv", 1, &csv)).unwrap(), s);
         assert_eq!(Sample::header().split(',').count(), 32);
         assert!(!Sample {
             formants_hz: [500.0, 1500.0, 0.0, 0.0],

@@ -143,19 +143,9 @@ pub fn load_input(path: &Path) -> Result<VowelSpaceInput> {
             tracts,
         });
     }
-    let mut samples = Vec::new();
-    for (n, line) in text.lines().enumerate() {
-        if n == 0 && line.starts_with("index,") {
-            continue;
-        }
-        samples.push(Sample::parse(line).ok_or_else(|| {
-            GlossaError::input(
-                &name,
-                n + 1,
-                "not a vowel-space sample row (the samples.csv of `glossa vowel-space --out DIR`)",
-            )
-        })?);
-    }
+    let samples = crate::table::rows(&text, &name)
+        .map(|row| Sample::parse(&row))
+        .collect::<Result<Vec<_>>>()?;
     Ok(VowelSpaceInput::Samples {
         source: name,
         samples,
