@@ -143,19 +143,9 @@ pub fn load_input(path: &Path) -> Result<VowelSpaceInput> {
             tracts,
         });
     }
-    let mut samples = Vec::new();
-    for (n, line) in text.lines().enumerate() {
-        if n == 0 && line.starts_with("index,") {
-            continue;
-        }
-        samples.push(Sample::parse(line).ok_or_else(|| {
-            GlossaError::input(
-                &name,
-                n + 1,
-                "not a vowel-space sample row (the samples.csv of `glossa vowel-space --out DIR`)",
-            )
-        })?);
-    }
+    let samples = crate::table::rows(&text, &name)
+        .map(|row| Sample::parse(&row))
+        .collect::<Result<Vec<_>>>()?;
     Ok(VowelSpaceInput::Samples {
         source: name,
         samples,
@@ -222,7 +212,7 @@ pub fn spawn_sampler(
             };
             let r = (|| -> Result<()> {
                 let mut sim = crate::cli::reach::reach_simulator([true; N_UNITS], None)?;
-                let ext = Extractor::new(&sim.model);
+                let ext = Extractor::new(sim.model());
                 let mut samples = Vec::new();
                 for i in 0..n {
                     samples.extend(sample_posture(
