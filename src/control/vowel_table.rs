@@ -10,6 +10,7 @@
 //! lips per posture written in the `# settings:` line restore them exactly.
 use super::vowel_space::{sample_lips, Sample};
 use crate::error::{GlossaError, Result};
+use crate::table::Row;
 use std::path::{Path, PathBuf};
 
 /// Decimals of the posture coordinates (cm): 10 µm, a fifth of the smallest reach threshold.
@@ -165,7 +166,7 @@ pub fn parse_table(text: &str, file: &str) -> Result<(TableSettings, Vec<Sample>
             header_seen = true;
             continue;
         }
-        samples.extend(parse_row(line, &s).map_err(|m| bad(file, lineno, m))?);
+        samples.extend(parse_row(&Row::split(file, lineno, line), &s)?);
     }
     match settings {
         Some(s) if header_seen => Ok((s, samples)),
@@ -178,37 +179,26 @@ pub fn parse_table(text: &str, file: &str) -> Result<(TableSettings, Vec<Sample>
 }
 
 /// The samples of one row.
-fn parse_row(line: &str, s: &TableSettings) -> std::result::Result<Vec<Sample>, String> {
-    let f: Vec<&str> = line.split(',').map(str::trim).collect();
+fn parse_row(row: &Row, s: &TableSettings) -> Result<Vec<Sample>> {
     let want = 25 + 4 * s.lips_per_posture;
-    if f.len() != want {
-        return Err(format!("expected {want} fields, found {}", f.len()));
-    }
-    let index: u64 = f[0]
-        .parse()
-        .map_err(|_| format!("index `{}` is not a whole number", f[0]))?;
+    row.expect_fields(want, "index, 24 posture coordinates, F1–F4 per lip variant")?;
+    let index: u64 = row.integer(0, "index")?;
     if index >= s.n {
-        return Err(format!("index {index} not below n = {}", s.n));
+        return Err(row.error(format!("index {index} not below n = {}", s.n)));
     }
-    let num = |k: usize| -> std::result::Result<f64, String> {
-        f[k].parse::<f64>()
-            .ok()
-            .filter(|v| v.is_finite())
-            .ok_or_else(|| format!("field {} `{}` is not a number", k + 1, f[k]))
-    };
-    let posture: [f64; 24] = {
-        let v: Vec<f64> = (1..25).map(num).collect::<std::result::Result<_, _>>()?;
-        std::array::from_fn(|k| v[k])
-    };
+    let coordinate = |k: usize| row.number(k, &format!("posture coordinate {k}"));
+    let v: Vec<f64> = (1..25).map(coordinate).collect::<Result<_>>()?;
+    let posture: [f64; 24] = std::array::from_fn(|k| v[k]);
     let mut out = Vec::new();
     for variant in 0..s.lips_per_posture {
         let c = 25 + 4 * variant;
-        if f[c..c + 4].iter().all(|x| x.is_empty()) {
+        if row.fields[c..c + 4].iter().all(|x| x.is_empty()) {
             continue;
         }
-        let hz: Vec<f64> = (c..c + 4).map(num).collect::<std::result::Result<_, _>>()?;
+        let formant = |k: usize| row.number(k, &format!("F{} of lip variant {variant}", k - c + 1));
+        let hz: Vec<f64> = (c..c + 4).map(formant).collect::<Result<_>>()?;
         if hz.iter().any(|&x| x < 0.0) {
-            return Err(format!("negative formant in variant {variant}"));
+            return Err(row.error(format!("negative formant in lip variant {variant}")));
         }
         out.push(Sample {
             index,
