@@ -120,6 +120,8 @@ fn reach_report(args: &ReachArgs, spec: &str) -> Result<FormantReachReport> {
     let mut sim = reach_simulator(req.options.feedback.reach.enabled, None)?;
     let zero = [0.0; N_UNITS];
     crate::control::settle(&mut sim, &zero, &zero)?;
+    // A recording reads the accepted steps' states instead of solving them again.
+    sim.keep_states(args.rec.record.is_some());
     pm.check_rest(&sim.posture(), 1e-3)?;
     let rest_q = sim.q().to_vec();
     let ext = Extractor::new(sim.model());
@@ -187,7 +189,7 @@ fn record(
                 posture: crate::posture::Posture(rep.posture_cm),
                 distance_cm: s.distance_cm,
                 accepted: true,
-                state: None,
+                state: s.state.clone(),
             })
             .collect();
         let lips = (rep.lips_mode != "auto").then_some(rep.lips_mode.as_str());

@@ -128,6 +128,10 @@ pub struct AuditoryStep {
     pub accepted: bool,
     /// Static solves of this iteration's somatosensory reach.
     pub solves: usize,
+    /// The reached configuration of an accepted step, when the simulator keeps states
+    /// ([`crate::sim::Simulator::keep_states`]); a recording reads it instead of solving again.
+    #[serde(skip)]
+    pub state: Option<std::sync::Arc<Vec<f64>>>,
 }
 
 /// The result of a formant reach.
@@ -345,7 +349,8 @@ impl AuditoryLoop {
         let (a, history, solves) = first_reach(sim, rest_q, plan, &tp, opts)?;
         let fit = opts.fixed_lips.is_none();
         let cur = state_at(sim, ext, plan.pm, target, a, lips0, fit)?;
-        let steps = vec![step(0, guess.coords, &cur, &tp, true, solves)];
+        let keep = sim.keeps_states();
+        let steps = vec![step(0, guess.coords, &cur, &tp, (true, keep), solves)];
         let jac_c = plan.generator.sensitivity(&params(&cur.coords, &cur.lips));
         let mut l = AuditoryLoop {
             target: target.clone(),
@@ -433,7 +438,7 @@ impl AuditoryLoop {
             coords,
             &cand,
             &tp,
-            accepted,
+            (accepted, sim.keeps_states()),
             r.solves,
         ));
         if accepted {
@@ -552,10 +557,11 @@ fn step(
     coords: [f64; K],
     s: &State,
     tp: &Posture,
-    accepted: bool,
+    (accepted, keep): (bool, bool),
     solves: usize,
 ) -> AuditoryStep {
     AuditoryStep {
+        state: (accepted && keep).then(|| std::sync::Arc::new(s.q.clone())),
         iteration,
         activations: s.a,
         target_coords: coords,

@@ -41,9 +41,15 @@ fn table() -> &'static Vec<Sample> {
 }
 
 fn reach(target: &FormantTarget) -> AuditoryReach {
+    reach_keeping(target, false)
+}
+
+/// [`reach`], the simulator keeping each accepted step's state when `keep`.
+fn reach_keeping(target: &FormantTarget, keep: bool) -> AuditoryReach {
     let pm = control_model();
     let generator = TargetGenerator::new(table(), pm).unwrap();
     let mut sim = reach_simulator([true; N_UNITS], None).unwrap();
+    sim.keep_states(keep);
     let zero = [0.0; N_UNITS];
     settle(&mut sim, &zero, &zero).unwrap();
     let rest = sim.q().to_vec();
@@ -109,6 +115,40 @@ fn formants_of_the_models_own_tracts_are_met_within_3_percent() {
         assert_eq!(r.stop_reason, AuditoryStop::Tolerance, "{:?}", t.hz);
         assert!(t.met(&r.formants_hz, 3.0));
     }
+}
+
+/// A recording reads the accepted steps' states (`reach --formants --record` solves nothing
+/// again): kept, they change nothing of the reach, and the last one is the reached posture.
+#[test]
+fn accepted_steps_keep_their_states_for_a_recording() {
+    let t = FormantTarget::new(vec![700.0, 1200.0]).unwrap();
+    let plain = reach_keeping(&t, false);
+    let kept = reach_keeping(&t, true);
+    assert_eq!(plain.formants_hz, kept.formants_hz);
+    assert_eq!(
+        (plain.iterations, plain.solves),
+        (kept.iterations, kept.solves)
+    );
+    assert!(plain.steps.iter().all(|s| s.state.is_none()));
+    let accepted: Vec<_> = kept.steps.iter().filter(|s| s.accepted).collect();
+    assert!(accepted.iter().all(|s| s.state.is_some()));
+    assert!(kept
+        .steps
+        .iter()
+        .filter(|s| !s.accepted)
+        .all(|s| s.state.is_none()));
+    let model = reach_simulator([true; N_UNITS], None).unwrap();
+    let mut sim = model;
+    sim.set_q(accepted.last().unwrap().state.as_deref().unwrap());
+    let p = sim.posture();
+    let gap = (0..12)
+        .flat_map(|i| (0..2).map(move |c| (i, c)))
+        .map(|(i, c)| (p.0[i][c] - kept.posture.0[i][c]).abs())
+        .fold(0.0, f64::max);
+    assert!(
+        gap < 1e-9,
+        "last kept state {gap} cm from the reached posture"
+    );
 }
 
 #[test]
