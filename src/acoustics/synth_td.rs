@@ -4,7 +4,10 @@
 //! (Sondhi & Schroeter 1987): yielding walls as a lumped mass–resistance–stiffness shunt at every
 //! junction, viscous and thermal losses as a per-section attenuation, Flanagan's R–L radiation
 //! load at the lips as a first-order reflection filter; an ideal flow source at the glottis
-//! (Rosenberg pulses, F0 and voicing contours) and noise bursts at releases.
+//! (Rosenberg pulses, F0 and voicing contours) and noise bursts at releases. For speech it also
+//! takes a nasal branch (a second line from the velum to the nostrils, [`nasal`], joined to the
+//! oral line by a three-way scattering junction) and a turbulence pressure source just
+//! downstream of a fricative's constriction ([`frication`]); see [`synthesize_speech`].
 //!
 //! The line has `N` sections of Δx = c/(2R) at an internal rate R ≥ 40 kHz (48 kHz for 16 kHz
 //! output, decimated by 3 through a windowed-sinc low-pass; 44.1 kHz used as is): a wave crosses
@@ -21,6 +24,9 @@ use super::{AIR_DENSITY, SOUND_SPEED};
 use crate::error::{GlossaError, Result};
 use crate::rng::SplitMix64;
 use std::f64::consts::PI;
+
+pub mod frication;
+pub mod nasal;
 
 /// Peak glottal volume velocity of a fully voiced frame, m³/s (300 cm³/s, a typical adult male
 /// peak glottal flow in modal voice; Holmberg, Hillman & Perkell 1988 report 200–400 cm³/s).
@@ -61,6 +67,39 @@ pub struct Burst {
     pub t_s: f64,
     /// Where the noise is injected: distance from the glottis along the tract, m.
     pub at_m: f64,
+}
+
+/// The nasal branch: the nasal tract (port → nostrils; its first line section takes the port's
+/// area), where it joins the oral tract and the velopharyngeal port's area per frame.
+#[derive(Debug, Clone, Copy)]
+pub struct NasalBranch<'a> {
+    /// The nasal tract, velopharyngeal port → nostrils.
+    pub tract: &'a AreaFunction,
+    /// Where it joins the oral tract: distance from the glottis along the tract, m.
+    pub at_m: f64,
+    /// Area of the velopharyngeal port at each frame, m² (0: the velum raised, the port shut).
+    pub port_m2: &'a [f64],
+}
+
+/// A fricative's turbulence source at one frame: a pressure source of rms `pressure_pa` at
+/// `at_m` from the glottis (0 Pa: silent).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Frication {
+    /// Where the source sits: distance from the glottis along the tract, m.
+    pub at_m: f64,
+    /// Rms of the source pressure, Pa.
+    pub pressure_pa: f64,
+}
+
+/// What drives and branches the line besides the glottis.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Sources<'a> {
+    /// Release bursts (flow noise in front of an opening closure).
+    pub bursts: &'a [Burst],
+    /// The nasal branch (None: the velum shut throughout, no branch).
+    pub nasal: Option<NasalBranch<'a>>,
+    /// The frication source of each frame (empty: none).
+    pub frication: &'a [Frication],
 }
 
 /// The source driving the line.
@@ -246,6 +285,13 @@ struct Line {
     lip_flow: f64,
     dx: f64,
     rate: f64,
+    /// Whether junction 0 is the glottis (a flow source); else it is the junction a parent
+    /// line couples this one at (a nasal line's port end), updated by the parent.
+    driven: bool,
+    /// The junction a branch line joins at and that junction's coefficient of the branch's
+    /// incoming wave (cb = 2A_b/D).
+    branch_at: Option<usize>,
+    cb: f64,
 }
 
 impl Line {
@@ -277,6 +323,9 @@ impl Line {
             lip_flow: 0.0,
             dx,
             rate,
+            driven: true,
+            branch_at: None,
+            cb: 0.0,
         }
     }
 
@@ -299,13 +348,40 @@ impl Line {
         self.lip = lip_reflection(self.area[self.n - 1], self.rate);
     }
 
-    /// Junctions of one parity (0: even, 1: odd), with source flow `u_glottis` at junction 0
-    /// and `noise` = (junction, flow) injected; updates the lip flow when the lip junction
-    /// (index n) has this parity.
-    fn half_step(&mut self, parity: usize, u_glottis: f64, noise: (usize, f64)) {
+    /// The coefficients of the junction a branch whose first section has area `branch_m2` joins
+    /// at: the three-way scattering junction, pressure continuous and the volume velocities
+    /// summing to zero, P = (2(A₁f₁ + A₂b₂ + A_b b_b) − W s₁)/(A₁ + A₂ + A_b + W g₀), the wall
+    /// shunt W of the three half-sections. Called after [`Line::set_coefficients`].
+    fn set_branch_coefficients(&mut self, at: usize, branch_m2: f64) {
+        let wk = if self.walls {
+            self.dx * WALL_OMEGA0 * WALL_OMEGA0 / SOUND_SPEED
+        } else {
+            0.0
+        };
+        let (al, ar) = (self.area[at - 1], self.area[at]);
+        let w = 0.5 * (al + ar + branch_m2) * wk;
+        let inv = 1.0 / (al + ar + branch_m2 + w * self.wall.g0);
+        (self.cl[at], self.cr[at]) = (2.0 * al * inv, 2.0 * ar * inv);
+        (self.cs[at], self.cw[at]) = (inv, w * inv);
+        self.cb = 2.0 * branch_m2 * inv;
+        self.branch_at = Some(at);
+    }
+
+    /// Junctions of one parity (0: even, 1: odd), with source flow `u_glottis` at junction 0,
+    /// `noise` = (junction, flow) injected, `dipole` = (junction, pressure) a series pressure
+    /// source across a junction, and `branch` the line coupled at [`Line::branch_at`]; updates
+    /// the lip flow when the lip junction (index n) has this parity.
+    fn half_step(
+        &mut self,
+        parity: usize,
+        u_glottis: f64,
+        noise: (usize, f64),
+        dipole: (usize, f64),
+        mut branch: Option<&mut Line>,
+    ) {
         let rho_c = AIR_DENSITY * SOUND_SPEED;
         let g = self.atten;
-        if parity == 0 {
+        if parity == 0 && self.driven {
             self.f[0] = g * (self.b[0] + rho_c / self.area[0] * u_glottis);
         }
         let WallFilter { g0, d1, d2 } = self.wall;
@@ -316,16 +392,37 @@ impl Line {
             if noise.0 == j {
                 p += self.cs[j] * rho_c * noise.1;
             }
+            let coupled = match branch.as_deref_mut() {
+                Some(nose) if self.branch_at == Some(j) => {
+                    p += self.cb * nose.b[0];
+                    Some(nose)
+                }
+                _ => None,
+            };
             if self.walls {
                 let y = g0 * p + self.s1[j];
                 self.s1[j] = -d1 * y + self.s2[j];
                 self.s2[j] = -g0 * p - d2 * y;
             }
-            self.b[j - 1] = g * (p - fi);
-            self.f[j] = g * (p - bi);
+            if let Some(nose) = coupled {
+                nose.f[0] = nose.atten * (p - nose.b[0]);
+            }
+            if dipole.0 == j {
+                // A pressure jump p_s across the junction with the volume velocity continuous:
+                // the glottis side sees P − A₂p_s/ΣA, the lip side P + A₁p_s/ΣA.
+                let ps = dipole.1;
+                self.b[j - 1] = g * (p - 0.5 * self.cr[j] * ps - fi);
+                self.f[j] = g * (p + 0.5 * self.cl[j] * ps - bi);
+            } else {
+                self.b[j - 1] = g * (p - fi);
+                self.f[j] = g * (p - bi);
+            }
         }
         if self.n % 2 == parity {
             self.lips();
+        }
+        if let (Some(nose), Some(at)) = (branch, self.branch_at) {
+            nose.half_step((parity + at) % 2, 0.0, NO_SOURCE, NO_SOURCE, None);
         }
     }
 
@@ -346,6 +443,9 @@ impl Line {
         self.b[k] = self.atten * refl;
     }
 }
+
+/// No injected source (a junction index no line has).
+const NO_SOURCE: (usize, f64) = (usize::MAX, 0.0);
 
 /// Windowed-sinc (Blackman) low-pass taps at the internal rate for decimation by `m`: cut-off
 /// 0.45 of the output rate, 32·m + 1 taps, unit DC gain.
@@ -410,8 +510,26 @@ pub fn synthesize_td(
     duration_s: f64,
     opts: &TdOptions,
 ) -> Result<TdOutput> {
+    let sources = Sources {
+        bursts,
+        ..Default::default()
+    };
+    synthesize_speech(frames, &sources, duration_s, opts)
+}
+
+/// [`synthesize_td`] with every source and branch of speech: release bursts, the nasal branch
+/// (its radiated flow at the nostrils added to the lips', p = ρ/4π · d(U_lips + U_nose)/dt) and
+/// the frication source. Without a nasal branch or frication it is [`synthesize_td`], sample
+/// for sample.
+pub fn synthesize_speech(
+    frames: &[TractFrame],
+    sources: &Sources,
+    duration_s: f64,
+    opts: &TdOptions,
+) -> Result<TdOutput> {
     opts.check()?;
     check_frames(frames)?;
+    check_sources(sources, frames.len())?;
     if !(duration_s.is_finite() && duration_s > 0.0 && duration_s <= 60.0) {
         return Err(GlossaError::Invalid(format!(
             "duration {duration_s} s out of range (0, 60]"
@@ -427,8 +545,18 @@ pub fn synthesize_td(
         .map(|f| resample_harmonic(&f.area, n))
         .collect();
     let mut line = Line::new(n, dx, rate, &opts.losses);
+    let mut nose = sources
+        .nasal
+        .map(|b| NasalLine::new(&b, n, mean_len, rate, opts));
     let total = (duration_s * rate).round() as usize;
-    let out = run(&mut line, frames, &areas, bursts, total, rate, opts);
+    let drive = Drive {
+        frames,
+        areas: &areas,
+        sources,
+        total,
+        rate,
+    };
+    let out = run(&mut line, nose.as_mut(), &drive, opts);
     let samples = decimate(&out, m);
     if samples.iter().any(|v| !v.is_finite()) {
         return Err(GlossaError::Solver("time-domain synthesis diverged".into()));
@@ -442,18 +570,98 @@ pub fn synthesize_td(
     })
 }
 
-/// The sample loop at the internal rate: interpolated areas, source, two half-steps, radiation.
-fn run(
-    line: &mut Line,
-    frames: &[TractFrame],
-    areas: &[Vec<f64>],
-    bursts: &[Burst],
+/// Checks the sources against the frames: the port's area and the frication given per frame
+/// (or not at all), finite and ≥ 0.
+fn check_sources(s: &Sources, frames: usize) -> Result<()> {
+    let bad = |m: String| Err(GlossaError::Invalid(m));
+    if let Some(b) = &s.nasal {
+        if b.port_m2.len() != frames {
+            return bad(format!(
+                "{} port areas for {frames} frames",
+                b.port_m2.len()
+            ));
+        }
+        if b.port_m2.iter().any(|a| !(a.is_finite() && *a >= 0.0)) || !b.at_m.is_finite() {
+            return bad("nasal branch: port areas must be finite and ≥ 0".into());
+        }
+    }
+    if !s.frication.is_empty() && s.frication.len() != frames {
+        return bad(format!(
+            "{} frication frames for {frames} frames",
+            s.frication.len()
+        ));
+    }
+    if s.frication
+        .iter()
+        .any(|f| !(f.at_m.is_finite() && f.pressure_pa.is_finite() && f.pressure_pa >= 0.0))
+    {
+        return bad("frication: positions and pressures must be finite, pressures ≥ 0".into());
+    }
+    Ok(())
+}
+
+/// The nasal line and where it joins the oral one: its sections are the nasal tract resampled
+/// (harmonic mean) onto Δx, its first section the port, driven by the port's area per frame.
+struct NasalLine<'a> {
+    line: Line,
+    /// The oral junction it joins at.
+    at: usize,
+    port_m2: &'a [f64],
+}
+
+impl<'a> NasalLine<'a> {
+    fn new(b: &NasalBranch<'a>, n_oral: usize, oral_len: f64, rate: f64, opts: &TdOptions) -> Self {
+        let dx = opts.section_m();
+        let n = ((b.tract.length_m() / dx).round() as usize).max(2);
+        let mut line = Line::new(n, dx, rate, &opts.losses);
+        line.driven = false;
+        line.area = resample_harmonic(b.tract, n);
+        line.area[0] = b.port_m2.first().copied().unwrap_or(0.0);
+        line.set_coefficients();
+        let at = ((b.at_m / oral_len * n_oral as f64).round() as usize).clamp(1, n_oral - 1);
+        NasalLine {
+            line,
+            at,
+            port_m2: b.port_m2,
+        }
+    }
+
+    /// The port's area between frames k and k1 at weight w, and the coefficients that follow.
+    fn set_port(&mut self, k: usize, k1: usize, w: f64, oral: &mut Line) {
+        let port = lerp(self.port_m2[k], self.port_m2[k1], w);
+        self.line.area[0] = port;
+        self.line.set_coefficients();
+        oral.set_branch_coefficients(self.at, port);
+    }
+}
+
+/// What the sample loop reads: the frames, their resampled areas, the sources, the length.
+struct Drive<'a> {
+    frames: &'a [TractFrame],
+    areas: &'a [Vec<f64>],
+    sources: &'a Sources<'a>,
     total: usize,
     rate: f64,
-    opts: &TdOptions,
-) -> Vec<f64> {
+}
+
+/// The oral junction of each frame's frication source (by the frame's own length).
+fn frication_junctions(frames: &[TractFrame], fr: &[Frication], n: usize) -> Vec<usize> {
+    frames
+        .iter()
+        .zip(fr)
+        .map(|(f, s)| ((s.at_m / f.area.length_m() * n as f64).round() as usize).clamp(1, n - 1))
+        .collect()
+}
+
+/// The sample loop at the internal rate: interpolated areas (and port), sources, two
+/// half-steps, radiation from the lips (and the nostrils).
+fn run(line: &mut Line, mut nose: Option<&mut NasalLine>, d: &Drive, opts: &TdOptions) -> Vec<f64> {
+    let (frames, areas, rate) = (d.frames, d.areas, d.rate);
+    let bursts = d.sources.bursts;
+    let frication = d.sources.frication;
     let mut glottis = Glottis::new(opts);
     let mut rng = noise_stream(opts.seed);
+    let mut turbulence = SplitMix64::for_record(opts.seed, 2);
     let burst_at: Vec<usize> = bursts
         .iter()
         .map(|b| {
@@ -462,9 +670,10 @@ fn run(
             ((b.at_m / len * line.n as f64).ceil() as usize).clamp(1, line.n - 1)
         })
         .collect();
-    let mut out = Vec::with_capacity(total);
+    let fric_at = frication_junctions(frames, frication, line.n);
+    let mut out = Vec::with_capacity(d.total);
     let (mut k, mut prev_flow) = (0usize, 0.0);
-    for i in 0..total {
+    for i in 0..d.total {
         let t = i as f64 / rate;
         while k + 1 < frames.len() && frames[k + 1].t_s <= t {
             k += 1;
@@ -476,6 +685,9 @@ fn run(
                 *a = a0 + (a1 - a0) * w;
             }
             line.set_coefficients();
+            if let Some(nl) = nose.as_deref_mut() {
+                nl.set_port(k, k1, w, line);
+            }
         }
         let (f0, v) = (
             lerp(frames[k].f0_hz, frames[k1].f0_hz, w),
@@ -486,10 +698,24 @@ fn run(
             Source::Impulse => f64::from(i == 0),
         };
         let noise = burst_noise(bursts, &burst_at, t, &mut rng);
-        line.half_step(0, u, noise);
-        line.half_step(1, 0.0, noise);
-        let p = AIR_DENSITY / (4.0 * PI) * (line.lip_flow - prev_flow) * rate;
-        prev_flow = line.lip_flow;
+        let dipole = match frication.get(k) {
+            Some(fk) => {
+                let rms = lerp(fk.pressure_pa, frication[k1].pressure_pa, w);
+                // Uniform noise of rms 1/√3, scaled to the source's rms.
+                let ps = rms * 3f64.sqrt() * turbulence.signed();
+                (fric_at[k], ps)
+            }
+            None => NO_SOURCE,
+        };
+        let mut branch = nose.as_deref_mut().map(|nl| &mut nl.line);
+        line.half_step(0, u, noise, dipole, branch.as_deref_mut());
+        line.half_step(1, 0.0, noise, dipole, branch.as_deref_mut());
+        let flow = match &branch {
+            Some(nl) => line.lip_flow + nl.lip_flow,
+            None => line.lip_flow,
+        };
+        let p = AIR_DENSITY / (4.0 * PI) * (flow - prev_flow) * rate;
+        prev_flow = flow;
         out.push(p);
     }
     out
@@ -586,5 +812,34 @@ mod tests {
         )
         .is_err());
         assert!(synthesize_td(&[frame(0.0, 1.0, 100.0)], &[], f64::NAN, &o).is_err());
+        let frames = [frame(0.0, 1.0, 100.0), frame(0.01, 1.0, 100.0)];
+        let with = |port: &[f64], fr: &[Frication]| {
+            let s = Sources {
+                bursts: &[],
+                nasal: Some(NasalBranch {
+                    tract: &af,
+                    at_m: 0.09,
+                    port_m2: port,
+                }),
+                frication: fr,
+            };
+            synthesize_speech(&frames, &s, 0.02, &o)
+        };
+        let loud = Frication {
+            at_m: 0.15,
+            pressure_pa: 1.0,
+        };
+        assert!(with(&[0.0, 0.0], &[loud, loud]).is_ok());
+        assert!(with(&[0.0], &[]).is_err(), "one port area for two frames");
+        assert!(with(&[0.0, -1e-5], &[]).is_err());
+        assert!(
+            with(&[0.0, 0.0], &[loud]).is_err(),
+            "one source for two frames"
+        );
+        let bad = Frication {
+            pressure_pa: f64::NAN,
+            ..loud
+        };
+        assert!(with(&[0.0, 0.0], &[loud, bad]).is_err());
     }
 }

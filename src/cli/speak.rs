@@ -17,10 +17,13 @@ Examples:
   glossa speak \"a i u e o\" --wav aiueo.wav
   glossa speak \"a k a\" --rate 3 --f0 110 --epg aka_epg.csv --json
   glossa speak --score data/scores/aka.toml --wav aka.wav
+  glossa speak \"a n a s a\" --sample-rate 44100 --wav anasa.wav
   glossa speak \"a k a\" --rate 6 --record aka.rrd   (view with `rerun recordings/aka.rrd`)
 
-Phonemes: the vowels a i u e o and the stops k g (velar) t d (alveolar); g and d keep voicing
-through the closure. Each vowel (with a stop before it) is one syllable at --rate.";
+Phonemes: the vowels a i u e o, the stops k g (velar) t d (alveolar), the nasal n (t's closure
+with the velum lowered: a nasal branch) and the fricative s (an alveolar narrowing with
+turbulence noise); g, d and n keep voicing through the closure, s is voiceless. Each vowel
+(with a consonant before it) is one syllable at --rate.";
 
 /// Say a phoneme string: each phoneme's target as a muscle command in time, the tongue moving
 /// with contact, the moving tract's sound (Kelly–Lochbaum line with losses) and its EPG.
@@ -136,11 +139,36 @@ fn fmt_hz(f: &[f64]) -> String {
     v.join("/")
 }
 
+/// A nasal's murmur, appended to its closure's line.
+fn murmur_line(m: &crate::speech::report::MurmurReport) -> String {
+    format!(
+        "; murmur peak {:.0} Hz, {:+.1} dB vs vowels, >1 kHz/<500 Hz {:.1} dB (vowels {:.1} dB), port {:.2} cm²",
+        m.peak_hz, m.level_db, m.balance_db, m.vowel_balance_db, m.port_cm2
+    )
+}
+
+/// A fricative's line: its constriction, flow and noise.
+fn frication_line(f: &crate::speech::report::FricationReport) -> String {
+    format!(
+        "{} at the {} place, narrowest {:.3} cm²{}, flow {:.0} cm³/s, centre of gravity {:.0} Hz, {:+.1} dB vs vowels, periodicity {:.2} (vowels {:.2})",
+        if f.narrowed { "narrowed" } else { "not narrowed" },
+        f.place.name(),
+        f.min_area_cm2,
+        if f.sealed { " (sealed)" } else { "" },
+        f.flow_cm3s,
+        f.centre_of_gravity_hz,
+        f.level_db,
+        f.periodicity,
+        f.vowel_periodicity
+    )
+}
+
 /// The text printer: one line per segment, then time and solver totals.
 fn print_report(r: &SpeakReport) {
     println!("\"{}\": {:.3} s of speech", r.utterance, r.duration_s);
     for s in &r.segments {
         let what = match (&s.vowel, &s.closure) {
+            _ if s.frication.is_some() => frication_line(s.frication.as_ref().expect("checked")),
             (Some(v), _) => format!(
                 "F1-F3 {} Hz (tract {}), heard as /{}/",
                 fmt_hz(&v.formants_hz),
@@ -161,8 +189,9 @@ fn print_report(r: &SpeakReport) {
             ),
             _ => String::new(),
         };
+        let murmur = s.murmur.as_ref().map_or(String::new(), murmur_line);
         println!(
-            "  /{}/ {:.3}–{:.3} s  {what}",
+            "  /{}/ {:.3}–{:.3} s  {what}{murmur}",
             s.phoneme, s.start_s, s.end_s
         );
     }

@@ -4,7 +4,7 @@
 //! per place and the EPG frame.
 use super::plan::{activation_step, LipMotion, Plan};
 use crate::acoustics::area3d::epg::{Frame as EpgFrame, Palate};
-use crate::acoustics::area3d::places::{constrictions, Constriction, Landmarks};
+use crate::acoustics::area3d::places::{constrictions, Constriction, Landmarks, Place};
 use crate::acoustics::area3d::Extractor;
 use crate::acoustics::{AreaFunction, LIP_SECTION_CM};
 use crate::error::{GlossaError, Result};
@@ -29,6 +29,9 @@ pub struct TractState {
     pub constrictions: Vec<Constriction>,
     /// Electropalatogram contact frame at this step.
     pub epg: EpgFrame,
+    /// Where the pharynx meets the velar region (the first plane under the velum), m from the
+    /// glottis: where a nasal branch joins the tract.
+    pub velum_at_m: f64,
 }
 
 /// What the solver did over the run.
@@ -171,7 +174,12 @@ impl Execution {
 
     fn picture(&self, sim: &Simulator, t: f64) -> Result<TractState> {
         let tract = self.ext.extract_sim(sim)?;
+        let velar = tract
+            .planes
+            .iter()
+            .find(|gp| self.lm.place(gp) == Place::Velar);
         Ok(TractState {
+            velum_at_m: velar.or(tract.planes.last()).map_or(0.0, |gp| gp.s),
             t_s: t,
             area: tract
                 .area_function()?

@@ -9,7 +9,8 @@ pub mod score;
 pub mod segments;
 
 use crate::acoustics::area3d::epg::Frame as EpgFrame;
-use crate::acoustics::synth_td::{synthesize_td, TdOptions};
+use crate::acoustics::synth_td::nasal::nasal_tract;
+use crate::acoustics::synth_td::{synthesize_speech, NasalBranch, Sources, TdOptions};
 use crate::error::Result;
 use crate::sim::Simulator;
 use execute::SolverStats;
@@ -34,6 +35,15 @@ impl Default for SpeakOptions {
         }
     }
 }
+
+/// The synthesis model of an utterance without n or s.
+const MODEL: &str = "Kelly-Lochbaum line, Sondhi-Schroeter losses, Flanagan radiation";
+/// With a nasal: the nasal branch.
+const MODEL_NASAL: &str = "Kelly-Lochbaum line, Sondhi-Schroeter losses, Flanagan radiation; nasal branch (Dang et al. 1994) by a three-way junction at the velum, radiating at the nostrils";
+/// With a fricative: the turbulence source.
+const MODEL_FRICATION: &str = "Kelly-Lochbaum line, Sondhi-Schroeter losses, Flanagan radiation; frication: a pressure source p = K U^3/A^2.5 (Stevens 1971) downstream of the constriction";
+/// With both.
+const MODEL_NASAL_FRICATION: &str = "Kelly-Lochbaum line, Sondhi-Schroeter losses, Flanagan radiation; nasal branch (Dang et al. 1994) by a three-way junction at the velum, radiating at the nostrils; frication: a pressure source p = K U^3/A^2.5 (Stevens 1971) downstream of the constriction";
 
 /// The time-domain synthesis, as run.
 #[derive(Debug, Clone, serde::Serialize)]
@@ -125,16 +135,32 @@ pub fn voice(
     clock: Instant,
 ) -> Result<Utterance> {
     let segs = segments::segments(plan, &trace);
-    let (frames, bursts) = segments::source_frames(plan, &trace, &segs);
+    let src = segments::source_frames(plan, &trace, &segs);
     let synth_clock = Instant::now();
     let td = TdOptions {
         sample_rate: o.sample_rate,
         ..Default::default()
     };
-    let out = synthesize_td(&frames, &bursts, plan.duration_s, &td)?;
+    let nose = nasal_tract()?;
+    let sources = Sources {
+        bursts: &src.bursts,
+        nasal: src.nasal().then_some(NasalBranch {
+            tract: &nose,
+            at_m: src.velum_at_m,
+            port_m2: &src.port_m2,
+        }),
+        frication: if src.fricated() { &src.frication } else { &[] },
+    };
+    let out = synthesize_speech(&src.frames, &sources, plan.duration_s, &td)?;
     let synth_s = synth_clock.elapsed().as_secs_f64();
     let fs = f64::from(out.sample_rate);
     let segments = report::segment_reports(&segs, &trace, &out.samples, fs);
+    let model = match (src.nasal(), src.fricated()) {
+        (false, false) => MODEL,
+        (true, false) => MODEL_NASAL,
+        (false, true) => MODEL_FRICATION,
+        (true, true) => MODEL_NASAL_FRICATION,
+    };
     let wall_s = clock.elapsed().as_secs_f64();
     let report = SpeakReport {
         utterance: utterance.to_string(),
@@ -147,12 +173,12 @@ pub fn voice(
         activation_tau_s: [plan::TAU_RISE_S, plan::TAU_FALL_S],
         solver: trace.stats,
         synthesis: SynthesisReport {
-            model: "Kelly-Lochbaum line, Sondhi-Schroeter losses, Flanagan radiation",
+            model,
             sample_rate: out.sample_rate,
             internal_rate: out.internal_rate,
             sections: out.sections,
             section_cm: out.section_cm,
-            bursts: bursts.len(),
+            bursts: src.bursts.len(),
             wall_s: synth_s,
             realtime_factor: plan.duration_s / synth_s.max(1e-12),
         },

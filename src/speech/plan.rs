@@ -22,8 +22,20 @@ pub const TAU_LIPS_S: f64 = 0.020;
 pub const CLOSURE_SHARE: f64 = 0.35;
 /// Silence (rest commands, no voicing) before the first and after the last phoneme, s.
 pub const EDGE_S: f64 = 0.05;
-/// The vowels and closures `glossa speak` says, as typed.
-pub const PHONEMES: [&str; 9] = ["a", "i", "u", "e", "o", "k", "g", "t", "d"];
+/// The vowels and consonants `glossa speak` says, as typed.
+pub const PHONEMES: [&str; 11] = ["a", "i", "u", "e", "o", "k", "g", "t", "d", "n", "s"];
+/// Velopharyngeal port area of a nasal consonant, cm² (the velum lowered): an assumed value in
+/// the middle of the 0.2–0.3 cm² usually taken for nasal consonants, not measured on this
+/// speaker (docs/design/acoustics.md).
+pub const NASAL_PORT_CM2: f64 = 0.25;
+/// The /s/ command: the blade narrowed to about 0.1 cm² under the alveolar ridge, not sealed:
+/// statically (level 1, contact on, from rest) the alveolar section is 0.134 cm²; said in
+/// "a s a" at 3 syllables/s it is 0.075 cm² at the fricative's middle. Found by random
+/// searches from /t/'s pattern (every unit ≤ 0.7), scored by the worse of the two areas'
+/// log-distance from 0.1 cm², no section sealed: a pattern tuned on the static equilibrium
+/// alone (0.099 cm²) sealed in the utterance (the blade overshoots coming from /a/), one tuned
+/// on the utterance alone held 0.51 cm² statically (docs/design/acoustics.md).
+pub const S_PATTERN: &str = "GGa=0.0614,GGm=0.0303,GGp=0.2193,HG=0.6870,SLa=0.2252,IL=0.0576,Va=0.0312,Vp=0.1016,Ta=0.2959,Tm=0.6188,Tp=0.2583,GH=0.2387,MH=0.7000,JO=0.0201,JC=0.6300";
 
 /// What kind of sound a phoneme is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
@@ -36,6 +48,18 @@ pub enum Kind {
         /// Whether the glottal source stays on through the closure.
         voiced: bool,
     },
+    /// A nasal: the tract closes as for a stop, voiced through the closure, with the
+    /// velopharyngeal port open (the sound leaves through the nose).
+    Nasal,
+    /// A fricative: a narrow constriction, voiceless, with turbulence noise just downstream.
+    Fricative,
+}
+
+impl Kind {
+    /// Whether the tract is sealed at the consonant's place (stops and nasals).
+    pub fn closes(self) -> bool {
+        matches!(self, Kind::Stop { .. } | Kind::Nasal)
+    }
 }
 
 /// One phoneme's command: its activation pattern, lip tube, kind and command interval.
@@ -50,6 +74,8 @@ pub struct Command {
     pub activations: [f64; N_UNITS],
     /// The lip tube the phoneme asks for.
     pub lips: LipTube,
+    /// Velopharyngeal port area the phoneme asks for, cm² (0: the velum raised).
+    pub velum_cm2: f64,
     /// When the command starts (s).
     pub onset_s: f64,
     /// When the command ends (s).
@@ -78,6 +104,8 @@ pub fn phoneme(p: &str) -> Result<([f64; N_UNITS], Kind)> {
     let (spec, kind) = match p {
         "k" | "g" => (consonant("k")?, stop(p == "g")),
         "t" | "d" => (consonant("t")?, stop(p == "d")),
+        "n" => (consonant("t")?, Kind::Nasal),
+        "s" => (S_PATTERN, Kind::Fricative),
         v => match VOWEL_PATTERNS.iter().find(|(n, _)| *n == v) {
             Some((_, spec)) => (*spec, Kind::Vowel),
             None => {
@@ -106,7 +134,7 @@ pub fn parse_utterance(text: &str) -> Result<Vec<String>> {
     Ok(ps)
 }
 
-/// The lip tube for each phoneme: a vowel's own; a stop takes the next vowel's (anticipatory
+/// The lip tube for each phoneme: a vowel's own; a consonant takes the next vowel's (anticipatory
 /// rounding), else the previous one's, else the neutral tube.
 fn lip_tubes(ps: &[String], table: &LipTable) -> Result<Vec<LipTube>> {
     let vowel_at = |i: usize| phoneme(&ps[i]).map(|(_, k)| k == Kind::Vowel);
@@ -126,35 +154,29 @@ fn lip_tubes(ps: &[String], table: &LipTable) -> Result<Vec<LipTube>> {
     Ok(out)
 }
 
-/// The plan of `phonemes` at `rate` syllables/s: each vowel (with any stop before it) is one
-/// syllable; a stop's command holds [`CLOSURE_SHARE`] of a syllable, a vowel the rest (a vowel
-/// after a vowel, the whole syllable). [`EDGE_S`] of rest before and after.
+/// The plan of `phonemes` at `rate` syllables/s: each vowel (with any consonant before it) is
+/// one syllable; a consonant's command holds [`CLOSURE_SHARE`] of a syllable, a vowel the rest
+/// (a vowel after a vowel, the whole syllable). [`EDGE_S`] of rest before and after.
 pub fn plan_utterance(phonemes: &[String], rate: f64, f0_hz: f64) -> Result<Plan> {
     check_rate_f0(rate, f0_hz)?;
     let syllable = 1.0 / rate;
     let lips = lip_tubes(phonemes, &LipTable::builtin()?)?;
     let mut t = EDGE_S;
-    let mut commands = Vec::with_capacity(phonemes.len());
+    let mut commands: Vec<Command> = Vec::with_capacity(phonemes.len());
     for (i, p) in phonemes.iter().enumerate() {
         let (activations, kind) = phoneme(p)?;
-        let after_stop = i > 0
-            && matches!(
-                commands.last(),
-                Some(Command {
-                    kind: Kind::Stop { .. },
-                    ..
-                })
-            );
+        let after_consonant = matches!(commands.last(), Some(c) if c.kind != Kind::Vowel);
         let len = match kind {
-            Kind::Stop { .. } => CLOSURE_SHARE * syllable,
-            Kind::Vowel if after_stop => (1.0 - CLOSURE_SHARE) * syllable,
+            Kind::Vowel if after_consonant => (1.0 - CLOSURE_SHARE) * syllable,
             Kind::Vowel => syllable,
+            _ => CLOSURE_SHARE * syllable,
         };
         commands.push(Command {
             phoneme: p.clone(),
             kind,
             activations,
             lips: lips[i],
+            velum_cm2: default_velum_cm2(kind),
             onset_s: t,
             offset_s: t + len,
         });
@@ -165,6 +187,15 @@ pub fn plan_utterance(phonemes: &[String], rate: f64, f0_hz: f64) -> Result<Plan
         f0_hz,
         duration_s: t + EDGE_S,
     })
+}
+
+/// The port area a phoneme of `kind` asks for, cm²: [`NASAL_PORT_CM2`] for a nasal, else 0.
+pub fn default_velum_cm2(kind: Kind) -> f64 {
+    if kind == Kind::Nasal {
+        NASAL_PORT_CM2
+    } else {
+        0.0
+    }
 }
 
 /// Rate and F0 as the command line takes them: rate in (0, 20] syllables/s, F0 in 50–400 Hz.
@@ -298,6 +329,23 @@ mod tests {
         let mut m = LipMotion::at(from);
         m.step(&to, 0.005);
         assert!(m.tube.area_cm2 - from.area_cm2 < 0.03 * (to.area_cm2 - from.area_cm2));
+    }
+
+    /// n and s are consonants: their commands hold a consonant's share of the syllable, n asks
+    /// for the open port, s for none; their lips are the next vowel's.
+    #[test]
+    fn plans_nasals_and_fricatives_as_consonants() {
+        let ps = parse_utterance("a n i s u").unwrap();
+        let p = plan_utterance(&ps, 4.0, 120.0).unwrap();
+        let c = &p.commands;
+        assert_eq!((c[1].kind, c[3].kind), (Kind::Nasal, Kind::Fricative));
+        assert!((c[1].offset_s - c[1].onset_s - 0.0875).abs() < 1e-12);
+        assert!((c[2].offset_s - c[2].onset_s - 0.1625).abs() < 1e-12);
+        assert_eq!((c[1].velum_cm2, c[3].velum_cm2), (NASAL_PORT_CM2, 0.0));
+        assert_eq!((c[1].lips, c[3].lips), (c[2].lips, c[4].lips));
+        assert!(Kind::Nasal.closes() && !Kind::Fricative.closes());
+        let e = parse_utterance("a z a").unwrap_err().to_string();
+        assert!(e.contains("n s"), "{e}");
     }
 
     #[test]

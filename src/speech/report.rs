@@ -2,13 +2,17 @@
 //! What an utterance measured, per acoustic segment: a vowel's formants at its middle (LPC of
 //! the synthesised sound, and the chain-matrix formants of the tract there) and the Japanese
 //! vowel it is nearest; a stop's closure (narrowest section, its place, sealed length), its level
-//! against the vowels and the EPG contacts per zone.
+//! against the vowels and the EPG contacts per zone; a nasal's closure and murmur (its spectral
+//! peak, level and balance, Fujimura 1962); a fricative's constriction, flow and spectrum
+//! (centre of gravity, Jongman, Wayland & Wong 2000) and periodicity.
 use super::execute::Trace;
 use super::plan::Kind;
-use super::segments::Segment;
+use super::segments::{frication_at, voicing, Segment};
 use crate::acoustics::area3d::epg::Zone;
 use crate::acoustics::area3d::places::{narrowest, Place};
+use crate::acoustics::fft::fft_in_place;
 use crate::acoustics::lpc::track_formants;
+use crate::acoustics::C64;
 use crate::acoustics::{formant_frequencies, nearest_vowel};
 
 /// Half-width of the window analysed around a segment's middle, s (two 40 ms LPC frames).
@@ -57,6 +61,54 @@ pub struct ClosureReport {
     pub formants_out_hz: Vec<f64>,
 }
 
+/// A nasal's murmur at its closure's middle (Fujimura 1962: a first resonance near 250–300 Hz,
+/// little energy above 1 kHz, a few to 15 dB below the vowels).
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct MurmurReport {
+    /// Frequency of the strongest spectral peak below [`MURMUR_PEAK_MAX_HZ`] (Hz).
+    pub peak_hz: f64,
+    /// RMS level relative to the vowels' middles, dB.
+    pub level_db: f64,
+    /// Spectral balance: energy above 1 kHz against energy below 500 Hz, dB.
+    pub balance_db: f64,
+    /// The same balance at the vowels' middles (their mean), dB.
+    pub vowel_balance_db: f64,
+    /// Velopharyngeal port area at the middle step (cm²).
+    pub port_cm2: f64,
+}
+
+/// A fricative at its segment's middle.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct FricationReport {
+    /// The place narrowed below the fricative threshold during the segment.
+    pub narrowed: bool,
+    /// The fricative's place of articulation.
+    pub place: Place,
+    /// Narrowest section at the place at the middle step (cm²).
+    pub min_area_cm2: f64,
+    /// Whether any section is sealed at the middle step.
+    pub sealed: bool,
+    /// Steady airflow through the glottis and the constriction at the middle step (cm³/s).
+    pub flow_cm3s: f64,
+    /// Spectral centre of gravity (power-weighted mean frequency below [`COG_MAX_HZ`]) of the
+    /// middle 30 ms (Hz).
+    pub centre_of_gravity_hz: f64,
+    /// RMS level relative to the vowels' middles, dB.
+    pub level_db: f64,
+    /// Largest normalised autocorrelation at lags of 2.5–20 ms (F0 50–400 Hz): near 1 for a
+    /// voiced sound, small for noise.
+    pub periodicity: f64,
+    /// The same at the vowels' middles (their mean).
+    pub vowel_periodicity: f64,
+}
+
+/// Highest frequency a fricative's centre of gravity counts, Hz: the band of Jongman et al.
+/// (2000), who sampled at 22.05 kHz (at 16 kHz output the band ends at 8 kHz).
+pub const COG_MAX_HZ: f64 = 11_025.0;
+
+/// Highest frequency a murmur's spectral peak is searched below, Hz.
+pub const MURMUR_PEAK_MAX_HZ: f64 = 1000.0;
+
 /// One acoustic segment of the report.
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct SegmentReport {
@@ -71,9 +123,15 @@ pub struct SegmentReport {
     /// The vowel's measurement (vowels only).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub vowel: Option<VowelReport>,
-    /// The closure's measurement (stops only).
+    /// The closure's measurement (stops and nasals).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub closure: Option<ClosureReport>,
+    /// The murmur's measurement (nasals only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub murmur: Option<MurmurReport>,
+    /// The fricative's measurement (fricatives only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub frication: Option<FricationReport>,
 }
 
 /// RMS of `x` over [t − half, t + half] at rate `fs` (0 outside the signal).
@@ -151,14 +209,21 @@ fn closure_report(
     }
 }
 
-/// The report of every segment from the trace and the synthesised sound `x` at rate `fs`.
-pub fn segment_reports(segs: &[Segment], trace: &Trace, x: &[f64], fs: f64) -> Vec<SegmentReport> {
-    let vowels: Vec<f64> = segs
+/// The vowels' mean of `measure` at their middles (0 without vowels).
+fn vowel_mean(segs: &[Segment], measure: &dyn Fn(f64) -> f64) -> f64 {
+    let v: Vec<f64> = segs
         .iter()
         .filter(|s| s.kind == Kind::Vowel)
-        .map(|s| rms(x, fs, middle(s), LEVEL_WINDOW_S))
+        .map(|s| measure(middle(s)))
         .collect();
-    let vowel_rms = vowels.iter().sum::<f64>() / vowels.len().max(1) as f64;
+    v.iter().sum::<f64>() / v.len().max(1) as f64
+}
+
+/// The report of every segment from the trace and the synthesised sound `x` at rate `fs`.
+pub fn segment_reports(segs: &[Segment], trace: &Trace, x: &[f64], fs: f64) -> Vec<SegmentReport> {
+    let vowel_rms = vowel_mean(segs, &|t| rms(x, fs, t, LEVEL_WINDOW_S));
+    let db = |v: f64| 20.0 * (v.max(1e-300) / vowel_rms.max(1e-300)).log10();
+    let around = Around { x, fs, db: &db };
     segs.iter()
         .map(|s| SegmentReport {
             phoneme: s.phoneme.clone(),
@@ -166,7 +231,129 @@ pub fn segment_reports(segs: &[Segment], trace: &Trace, x: &[f64], fs: f64) -> V
             start_s: s.start_s,
             end_s: s.end_s,
             vowel: (s.kind == Kind::Vowel).then(|| vowel_report(s, trace, x, fs)),
-            closure: (s.kind != Kind::Vowel).then(|| closure_report(s, trace, x, fs, vowel_rms)),
+            closure: s
+                .kind
+                .closes()
+                .then(|| closure_report(s, trace, x, fs, vowel_rms)),
+            murmur: (s.kind == Kind::Nasal).then(|| murmur_report(s, segs, &around)),
+            frication: (s.kind == Kind::Fricative)
+                .then(|| frication_report(s, segs, trace, &around)),
         })
         .collect()
+}
+
+/// The sound a consonant's measurement reads, and its level in dB against the vowels.
+struct Around<'a> {
+    x: &'a [f64],
+    fs: f64,
+    db: &'a dyn Fn(f64) -> f64,
+}
+
+/// Power spectrum of `x` over [t − half, t + half] (Hann window, zero-padded to a power of two):
+/// the power per bin from 0 to fs/2, and the bin spacing (Hz).
+pub fn power_spectrum(x: &[f64], fs: f64, t: f64, half: f64) -> (Vec<f64>, f64) {
+    let i0 = ((t - half) * fs).max(0.0) as usize;
+    let i1 = (((t + half) * fs) as usize).min(x.len());
+    let seg = &x[i0.min(i1)..i1];
+    let n = seg.len().max(2).next_power_of_two();
+    let len = seg.len().max(1) as f64;
+    let mut z: Vec<C64> = (0..n)
+        .map(|i| {
+            let w = 0.5 - 0.5 * (2.0 * std::f64::consts::PI * i as f64 / len).cos();
+            C64::new(seg.get(i).map_or(0.0, |v| v * w), 0.0)
+        })
+        .collect();
+    fft_in_place(&mut z, false);
+    (
+        z[..n / 2].iter().map(|c| c.norm_sqr()).collect(),
+        fs / n as f64,
+    )
+}
+
+/// Energy of a power spectrum between `lo` and `hi` Hz.
+fn band(p: &[f64], df: f64, lo: f64, hi: f64) -> f64 {
+    p.iter()
+        .enumerate()
+        .filter(|(k, _)| (lo..hi).contains(&(*k as f64 * df)))
+        .map(|(_, v)| v)
+        .sum()
+}
+
+/// Energy above 1 kHz against energy below 500 Hz, dB (the murmur's spectral balance).
+pub fn spectral_balance_db(p: &[f64], df: f64) -> f64 {
+    let high = band(p, df, 1000.0, f64::INFINITY);
+    let low = band(p, df, 0.0, 500.0);
+    10.0 * (high.max(1e-300) / low.max(1e-300)).log10()
+}
+
+/// Power-weighted mean frequency of a power spectrum below `f_max`, Hz (the first spectral
+/// moment, Forrest et al. 1988, as Jongman et al. 2000 measure fricatives).
+pub fn centre_of_gravity_hz(p: &[f64], df: f64, f_max: f64) -> f64 {
+    let top = ((f_max / df) as usize + 1).min(p.len());
+    let total: f64 = p[..top].iter().sum();
+    let moment: f64 = p[..top]
+        .iter()
+        .enumerate()
+        .map(|(k, v)| k as f64 * df * v)
+        .sum();
+    moment / total.max(1e-300)
+}
+
+/// Frequency of the strongest bin below `f_max`, Hz.
+fn peak_below(p: &[f64], df: f64, f_max: f64) -> f64 {
+    let top = ((f_max / df) as usize).min(p.len());
+    (1..top).max_by(|&a, &b| p[a].total_cmp(&p[b])).unwrap_or(0) as f64 * df
+}
+
+/// Largest normalised autocorrelation of `x` over [t − half, t + half] at lags of 2.5–20 ms.
+pub fn periodicity(x: &[f64], fs: f64, t: f64, half: f64) -> f64 {
+    let i0 = ((t - half) * fs).max(0.0) as usize;
+    let i1 = (((t + half) * fs) as usize).min(x.len());
+    let seg = &x[i0.min(i1)..i1];
+    let (lo, hi) = ((0.0025 * fs) as usize, (0.02 * fs) as usize);
+    (lo..hi.min(seg.len() / 2))
+        .map(|lag| {
+            let (a, b) = (&seg[..seg.len() - lag], &seg[lag..]);
+            let ab: f64 = a.iter().zip(b).map(|(p, q)| p * q).sum();
+            let (aa, bb): (f64, f64) =
+                (a.iter().map(|v| v * v).sum(), b.iter().map(|v| v * v).sum());
+            ab / (aa * bb).sqrt().max(1e-300)
+        })
+        .fold(0.0, f64::max)
+}
+
+fn murmur_report(seg: &Segment, segs: &[Segment], a: &Around) -> MurmurReport {
+    let t = middle(seg);
+    let (p, df) = power_spectrum(a.x, a.fs, t, MID_WINDOW_S);
+    let vowel_balance = vowel_mean(segs, &|tv| {
+        let (pv, dv) = power_spectrum(a.x, a.fs, tv, MID_WINDOW_S);
+        spectral_balance_db(&pv, dv)
+    });
+    MurmurReport {
+        peak_hz: peak_below(&p, df, MURMUR_PEAK_MAX_HZ),
+        level_db: (a.db)(rms(a.x, a.fs, t, LEVEL_WINDOW_S)),
+        balance_db: spectral_balance_db(&p, df),
+        vowel_balance_db: vowel_balance,
+        port_cm2: super::segments::port_cm2(segs, t),
+    }
+}
+
+fn frication_report(seg: &Segment, segs: &[Segment], trace: &Trace, a: &Around) -> FricationReport {
+    let t = middle(seg);
+    let st = state_at(trace, t);
+    let place = super::segments::stop_place(&seg.phoneme);
+    let (flow, _) = frication_at(st, place, voicing(segs, st.t_s));
+    let (p, df) = power_spectrum(a.x, a.fs, t, LEVEL_WINDOW_S);
+    let c = st.constrictions.iter().find(|c| c.place == place);
+    FricationReport {
+        narrowed: seg.narrowed,
+        place,
+        min_area_cm2: c.map_or(f64::NAN, |c| c.min_area_cm2),
+        sealed: st.constrictions.iter().any(|c| c.closed_cm > 0.0),
+        flow_cm3s: flow * 1e6,
+        centre_of_gravity_hz: centre_of_gravity_hz(&p, df, COG_MAX_HZ),
+        level_db: (a.db)(rms(a.x, a.fs, t, LEVEL_WINDOW_S)),
+        periodicity: periodicity(a.x, a.fs, t, LEVEL_WINDOW_S),
+        vowel_periodicity: vowel_mean(segs, &|tv| periodicity(a.x, a.fs, tv, LEVEL_WINDOW_S)),
+    }
 }

@@ -5,7 +5,7 @@
 //! ```toml
 //! f0_hz = 120.0                # mean F0 (default: --f0)
 //! [[segment]]
-//! phoneme = "a"                # the sound (a i u e o k g t d): its target, kind and lip tube
+//! phoneme = "a"                # the sound (a i u e o k g t d n s): its target, kind and lip tube
 //! start_s = 0.05               # command onset and offset, s (increasing, not overlapping)
 //! end_s = 0.30
 //! [[segment]]
@@ -14,12 +14,17 @@
 //! end_s = 0.40
 //! act = "SG=0.7,Tm=0.7"        # an explicit activation pattern instead of the phoneme's
 //! lips = { area_cm2 = 1.0, length_cm = 1.2 }   # an explicit lip tube
+//! velum_cm2 = 0.0              # velopharyngeal port area, cm² (default 0.25 for n, else 0)
 //! ```
-use super::plan::{check_rate_f0, phoneme, Command, Plan, EDGE_S};
+use super::plan::{check_rate_f0, default_velum_cm2, phoneme, Command, Plan, EDGE_S};
 use crate::acoustics::LipTube;
 use crate::error::{GlossaError, Result};
 use crate::muscle::units::parse_activations;
 use std::path::Path;
+
+/// Largest velopharyngeal port area a score may ask for, cm² (the top of VocalTractLab's
+/// velic-opening range).
+const MAX_VELUM_CM2: f64 = 1.5;
 
 #[derive(Debug, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -36,6 +41,7 @@ struct ScoreSegment {
     end_s: f64,
     act: Option<String>,
     lips: Option<LipTube>,
+    velum_cm2: Option<f64>,
 }
 
 /// Reads and checks a score file; `f0_hz` is used when the file gives none.
@@ -101,11 +107,21 @@ fn command(s: &ScoreSegment, prev: Option<&Command>) -> Result<Command> {
         Some(l) => return bad(format!("lips {l:?}: need area_cm2 > 0 and length_cm > 0")),
         None => default_lips(&s.phoneme)?,
     };
+    let velum_cm2 = match s.velum_cm2 {
+        Some(a) if a.is_finite() && (0.0..=MAX_VELUM_CM2).contains(&a) => a,
+        Some(a) => {
+            return bad(format!(
+                "velum_cm2 {a}: need 0 ≤ velum_cm2 ≤ {MAX_VELUM_CM2}"
+            ))
+        }
+        None => default_velum_cm2(kind),
+    };
     Ok(Command {
         phoneme: s.phoneme.clone(),
         kind,
         activations: act,
         lips,
+        velum_cm2,
         onset_s: s.start_s,
         offset_s: s.end_s,
     })
@@ -123,6 +139,7 @@ fn default_lips(p: &str) -> Result<LipTube> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::speech::plan::Kind;
 
     #[test]
     fn parses_the_example_and_rejects_bad_scores() {
@@ -137,10 +154,29 @@ mod tests {
             ("[[segment]]\nphoneme = \"a\"\nstart_s = 0\nend_s = 1\nfoo = 2\n", "aka.toml:5"),
             ("[[segment]]\nphoneme = \"a\"\nstart_s = 0\nend_s = 1\n[[segment]]\nphoneme = \"i\"\nstart_s = 0.5\nend_s = 1.5\n", "segment 2"),
             ("f0_hz = -3\n[[segment]]\nphoneme = \"a\"\nstart_s = 0\nend_s = 1\n", "F0"),
+            ("[[segment]]\nphoneme = \"n\"\nstart_s = 0\nend_s = 1\nvelum_cm2 = -0.1\n", "velum_cm2"),
+            ("[[segment]]\nphoneme = \"n\"\nstart_s = 0\nend_s = 1\nvelum_cm2 = 3\n", "velum_cm2"),
         ];
         for (t, want) in cases {
             let e = parse_score(t, "aka.toml", 120.0).unwrap_err().to_string();
             assert!(e.contains(want) && !e.contains('\n'), "{t}: {e}");
         }
+    }
+
+    /// The nasal and fricative example: kinds, the port's default and explicit areas.
+    #[test]
+    fn parses_the_nasal_and_fricative_example() {
+        let text = include_str!("../../data/scores/anasa.toml");
+        let p = parse_score(text, "anasa.toml", 120.0).unwrap();
+        let kinds: Vec<Kind> = p.commands.iter().map(|c| c.kind).collect();
+        assert_eq!(kinds[1], Kind::Nasal);
+        assert_eq!(kinds[3], Kind::Fricative);
+        let velum: Vec<f64> = p.commands.iter().map(|c| c.velum_cm2).collect();
+        assert_eq!(velum, [0.0, 0.25, 0.0, 0.0, 0.0]);
+        let t = "[[segment]]\nphoneme = \"a\"\nstart_s = 0\nend_s = 1\nvelum_cm2 = 0.1\n";
+        assert_eq!(
+            parse_score(t, "x", 120.0).unwrap().commands[0].velum_cm2,
+            0.1
+        );
     }
 }

@@ -6,7 +6,11 @@ use glossa::acoustics::area_csv::read_vowel_tract;
 use glossa::acoustics::fft::fft_in_place;
 use glossa::acoustics::lpc::track_formants;
 use glossa::acoustics::synth::{glottal_flow, SynthParams};
-use glossa::acoustics::synth_td::{synthesize_td, Source, TdOptions, TractFrame};
+use glossa::acoustics::synth_td::nasal::nasal_tract;
+use glossa::acoustics::synth_td::{
+    synthesize_speech, synthesize_td, Burst, Frication, NasalBranch, Source, Sources, TdOptions,
+    TractFrame,
+};
 use glossa::acoustics::{formants, pressure_at_distance, AreaFunction, TractOptions, C64};
 
 fn frame(t: f64, area: AreaFunction) -> TractFrame {
@@ -199,4 +203,196 @@ fn closure_level_matches_the_chain_matrix_and_a_fast_moving_tract_stays_bounded(
         x.iter().all(|v| v.is_finite()) && peak < 3.0 * peak_open,
         "{peak}"
     );
+}
+
+/// A synthesis of frames with release bursts.
+type Synthesis<'a> = &'a dyn Fn(&[TractFrame], &[Burst]) -> Vec<f64>;
+
+/// Frames of a vowel (Story et al. 1996 /ɑ/) with voicing, F0 and one release burst: the plain
+/// synthesis's sound and `synthesis`'s.
+fn with_and_without(synthesis: Synthesis) -> (Vec<f64>, Vec<f64>) {
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data/area-functions/story1996.csv");
+    let af = AreaFunction::from_cm(&read_vowel_tract(&path, "ɑ").unwrap()).unwrap();
+    let frames: Vec<TractFrame> = (0..40)
+        .map(|k| frame(k as f64 * 0.005, af.clone()))
+        .collect();
+    let bursts = [Burst {
+        t_s: 0.1,
+        at_m: 0.15,
+    }];
+    let plain = synthesize_td(&frames, &bursts, 0.2, &TdOptions::default())
+        .unwrap()
+        .samples;
+    (plain, synthesis(&frames, &bursts))
+}
+
+/// With the velopharyngeal port shut at every frame (and a frication source of 0 Pa) the nasal
+/// branch and the dipole source change nothing: the sound is the plain synthesis's, sample for
+/// sample (the three-way junction with a branch of area 0 is the two-way junction).
+#[test]
+fn a_shut_port_and_a_silent_source_change_nothing() {
+    let nose = nasal_tract().unwrap();
+    let (plain, branched) = with_and_without(&|frames, bursts| {
+        let port = vec![0.0; frames.len()];
+        let silent = vec![
+            Frication {
+                at_m: 0.16,
+                pressure_pa: 0.0
+            };
+            frames.len()
+        ];
+        let s = Sources {
+            bursts,
+            nasal: Some(NasalBranch {
+                tract: &nose,
+                at_m: 0.09,
+                port_m2: &port,
+            }),
+            frication: &silent,
+        };
+        synthesize_speech(frames, &s, 0.2, &TdOptions::default())
+            .unwrap()
+            .samples
+    });
+    let peak = plain.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    let worst = plain
+        .iter()
+        .zip(&branched)
+        .fold(0.0f64, |a, (p, q)| a.max((p - q).abs()));
+    eprintln!("port shut: largest difference {worst:e} Pa (peak {peak:.3} Pa)");
+    assert_eq!(plain.len(), branched.len());
+    assert!(worst <= 1e-12 * peak, "{worst}");
+}
+
+/// Lossless chain matrix [[A, B], [C, D]] of tube sections `(length m, area m²)` at the
+/// complex frequency s = σ + jω (input side first): [P_in, U_in] = K [P_out, U_out], with
+/// cos(kl) and j sin(kl) of k = s/jc.
+fn chain(sections: &[(f64, f64)], s: C64) -> [[C64; 2]; 2] {
+    let (rho_c, j) = (1.14 * 350.0, C64::new(0.0, 1.0));
+    let k = s / (j * 350.0);
+    let one = C64::new(1.0, 0.0);
+    let mut m = [[one, C64::new(0.0, 0.0)], [C64::new(0.0, 0.0), one]];
+    for &(l, a) in sections {
+        let z = rho_c / a;
+        let (c, sn) = ((k * l).cos(), j * (k * l).sin());
+        let t = [[c, sn * z], [sn / z, c]];
+        m = [
+            [
+                m[0][0] * t[0][0] + m[0][1] * t[1][0],
+                m[0][0] * t[0][1] + m[0][1] * t[1][1],
+            ],
+            [
+                m[1][0] * t[0][0] + m[1][1] * t[1][0],
+                m[1][0] * t[0][1] + m[1][1] * t[1][1],
+            ],
+        ];
+    }
+    m
+}
+
+/// The branched tube's radiated pressure per glottal flow, s·(U_lips + U_nostrils)/U_glottis,
+/// ideal open ends, at s = σ + j2πf: with P = 1 at the junction, each front tube carries
+/// U_out = 1/B and takes U_in = D/B, the back tube's input flow is U_g = C + D (U_in,oral +
+/// U_in,nasal).
+fn branched_h(back: &[(f64, f64)], oral: &[(f64, f64)], nasal: &[(f64, f64)], s: C64) -> C64 {
+    let (p, o, n) = (chain(back, s), chain(oral, s), chain(nasal, s));
+    let (u_lips, u_nose) = (o[0][1].inv(), n[0][1].inv());
+    let into_front = o[1][1] * u_lips + n[1][1] * u_nose;
+    s * (u_lips + u_nose) / (p[1][0] + p[1][1] * into_front)
+}
+
+/// Local extrema of `g` on a 0.5 Hz grid in (50, f_max): maxima (`peaks`) or minima.
+fn extrema(g: &dyn Fn(f64) -> f64, f_max: f64, peaks: bool) -> Vec<f64> {
+    let grid: Vec<f64> = (100..(2.0 * f_max) as usize)
+        .map(|i| i as f64 * 0.5)
+        .collect();
+    let v: Vec<f64> = grid.iter().map(|&f| g(f)).collect();
+    (1..v.len() - 1)
+        .filter(|&i| {
+            if peaks {
+                v[i] > v[i - 1] && v[i] >= v[i + 1]
+            } else {
+                v[i] < v[i - 1] && v[i] <= v[i + 1]
+            }
+        })
+        .map(|i| grid[i])
+        .collect()
+}
+
+/// Where `g` is smallest in [lo, hi] on a 0.5 Hz grid.
+fn local_minimum(g: &dyn Fn(f64) -> f64, lo: f64, hi: f64) -> f64 {
+    let grid = (0..=((hi - lo) * 2.0) as usize).map(|i| lo + i as f64 * 0.5);
+    grid.min_by(|a, b| g(*a).total_cmp(&g(*b))).unwrap_or(lo)
+}
+
+/// A lossless uniform 17.5 cm tube (4 cm², 48 sections at 16 kHz) with a nasal branch at its
+/// middle (24 sections from the glottis): a 0.5 cm² port section, then 2 cm² to the nostrils,
+/// 31 sections (11.30 cm), both ends ideally open. Impulse-driven, the line's spectrum has the
+/// resonances and antiresonances of the closed form (chain matrices of the three tubes joined
+/// with pressure continuous and the volume velocities summing), each within 0.5 %: the branch
+/// adds resonances (the port-closed tube has four below 3.8 kHz) and puts antiresonances between
+/// them (read 10 Hz off the jω axis, the line's under an exponential window: the smallest value
+/// within 50 Hz of each).
+#[test]
+fn an_open_port_adds_the_branched_tubes_resonances_and_antiresonances() {
+    let o = TdOptions {
+        losses: TractOptions::lossless(false),
+        source: Source::Impulse,
+        ..Default::default()
+    };
+    let dx = o.section_m();
+    let tube = AreaFunction::uniform(17.5, 4.0, 48).unwrap();
+    let mut nose_cm = vec![(dx * 100.0, 0.5)];
+    nose_cm.extend(std::iter::repeat_n((dx * 100.0, 2.0), 30));
+    let nose = AreaFunction::from_cm(&nose_cm).unwrap();
+    let port = [0.5e-4];
+    let s = Sources {
+        nasal: Some(NasalBranch {
+            tract: &nose,
+            at_m: 24.0 * dx,
+            port_m2: &port,
+        }),
+        ..Default::default()
+    };
+    let out = synthesize_speech(&[frame(0.0, tube)], &s, 1.0, &o).unwrap();
+    let back = vec![(dx, 4e-4); 24];
+    let nasal: Vec<(f64, f64)> = std::iter::once((dx, 0.5e-4))
+        .chain(std::iter::repeat_n((dx, 2e-4), 30))
+        .collect();
+    // Poles on the jω axis; the zeros where the line's spectrum is read, 10 Hz off it.
+    let sigma = std::f64::consts::PI * 10.0;
+    let h = |sig: f64, f: f64| {
+        let s = C64::new(sig, 2.0 * std::f64::consts::PI * f);
+        branched_h(&back, &back, &nasal, s).norm()
+    };
+    let poles = extrema(&|f| h(0.0, f), 3800.0, true);
+    let zeros = extrema(&|f| h(sigma, f), 3800.0, false);
+    let line = spectral_peaks(&out.samples, 16_000.0, 3800.0, poles.len());
+    eprintln!(
+        "closed form: resonances {poles:.1?} Hz, antiresonances {zeros:.1?} Hz; line {line:.1?} Hz"
+    );
+    assert!(poles.len() > 4, "{poles:?}");
+    assert_eq!(line.len(), poles.len());
+    for (a, b) in line.iter().zip(&poles) {
+        assert!((a / b - 1.0).abs() < 5e-3, "resonance {a} vs {b}");
+    }
+    // The spectrum of the impulse response under an exponential window e^(−σt): the transfer
+    // function at s = σ + jω, every pole and zero 10 Hz wider, nothing truncated.
+    let spectrum = |f: f64| {
+        let w = 2.0 * std::f64::consts::PI * f / 16_000.0;
+        let decay = sigma / 16_000.0;
+        let z: C64 = out
+            .samples
+            .iter()
+            .enumerate()
+            .map(|(i, v)| C64::from_polar(v * (-decay * i as f64).exp(), -w * i as f64))
+            .sum();
+        z.norm()
+    };
+    for &z in &zeros {
+        let near = local_minimum(&spectrum, z - 50.0, z + 50.0);
+        eprintln!("antiresonance {z:.1} Hz: line's dip at {near:.1} Hz");
+        assert!((near / z - 1.0).abs() < 5e-3, "antiresonance {z} vs {near}");
+    }
 }

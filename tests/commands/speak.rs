@@ -319,3 +319,85 @@ fn formants_move_continuously_between_vowels() {
         assert_eq!(mids[k + 1] > mids[k], *up, "F2 {mids:?}");
     }
 }
+
+/// "a n a" and "a d a" at 3 syllables/s: the alveolar closure of /n/ seals as /d/'s does, but
+/// with the velopharyngeal port open the sound leaves through the nose. At the closure's middle
+/// the murmur is what Fujimura (1962) measured of /n/: its spectral peak below 400 Hz (his
+/// first murmur resonance, 250–300 Hz), within 20 dB of the vowels (a few to 15 dB below them,
+/// and more than 10 dB above the voiced oral closure of /d/), and its energy above 1 kHz against
+/// below 500 Hz at least 6 dB lower than the vowels'; no release burst.
+#[test]
+fn nasal_murmur_is_low_strong_and_dull_as_measured() {
+    let n = say("a n a", 3.0, 0.005);
+    let d = say("a d a", 3.0, 0.005);
+    let c = n.report.segments[1].closure.as_ref().expect("a closure");
+    let m = n.report.segments[1].murmur.as_ref().expect("a murmur");
+    let oral = d.report.segments[1].closure.as_ref().expect("a closure");
+    eprintln!(
+        "/n/ murmur: peak {:.0} Hz, {:+.1} dB re vowels, balance {:.1} dB (vowels {:.1} dB), \
+         port {:.2} cm²; /d/ closure {:+.1} dB",
+        m.peak_hz, m.level_db, m.balance_db, m.vowel_balance_db, m.port_cm2, oral.level_db
+    );
+    assert!(c.sealed && c.closed_cm > 0.0, "{c:?}");
+    assert!(c.epg_contacts[0] > 0 && c.epg_contacts[2] == 0, "{c:?}");
+    assert!(m.peak_hz < 400.0, "{m:?}");
+    assert!(m.level_db > -20.0 && m.level_db < 0.0, "{m:?}");
+    assert!(m.level_db > oral.level_db + 10.0, "{m:?} vs {oral:?}");
+    assert!(m.balance_db < m.vowel_balance_db - 6.0, "{m:?}");
+    assert_eq!(n.report.synthesis.bursts, 0);
+}
+
+/// "a s a" at 3 syllables/s, 44.1 kHz: the blade narrows the alveolar section without sealing
+/// it, the glottis opens (voiceless) and the turbulence source makes noise whose spectral centre
+/// of gravity at the fricative's middle lies above 4 kHz (Jongman, Wayland & Wong 2000: /s/
+/// 6133 Hz over 20 speakers, band 0–11 kHz) and which is not periodic: its largest normalised
+/// autocorrelation at lags of 2.5–20 ms below 0.5, where the vowels' is above 0.9.
+#[test]
+fn fricative_is_alveolar_noise_with_a_high_centre_of_gravity() {
+    let mut sim = speaking_simulator().unwrap();
+    let plan = plan_utterance(&parse_utterance("a s a").unwrap(), 3.0, 120.0).unwrap();
+    let o = SpeakOptions {
+        sample_rate: 44_100,
+        ..Default::default()
+    };
+    let u = speak(&mut sim, &plan, "a s a", &o).unwrap();
+    assert!(u.samples.iter().all(|v| v.is_finite()));
+    let s = &u.report.segments[1];
+    let f = s.frication.as_ref().expect("a fricative");
+    eprintln!("{}", serde_json::to_string(s).unwrap());
+    eprintln!(
+        "/s/: {:.3} cm² at the {} place, flow {:.0} cm³/s, centre of gravity {:.0} Hz, {:+.1} dB \
+         re vowels, periodicity {:.2} (vowels {:.2})",
+        f.min_area_cm2,
+        f.place.name(),
+        f.flow_cm3s,
+        f.centre_of_gravity_hz,
+        f.level_db,
+        f.periodicity,
+        f.vowel_periodicity
+    );
+    assert!(f.narrowed && !f.sealed, "{f:?}");
+    assert!((0.03..0.3).contains(&f.min_area_cm2), "{f:?}");
+    assert!(f.centre_of_gravity_hz > 4000.0, "{f:?}");
+    assert!(f.periodicity < 0.5 && f.vowel_periodicity > 0.9, "{f:?}");
+    assert_eq!(u.report.synthesis.bursts, 0);
+}
+
+/// Bad n and s input keeps the contract: a port area out of range in a score, one line, exit 2.
+#[test]
+fn speak_rejects_a_bad_port_area() {
+    let bad = common::tmp("bad_velum.toml");
+    std::fs::write(
+        &bad,
+        "[[segment]]\nphoneme = \"n\"\nstart_s = 0.05\nend_s = 0.2\nvelum_cm2 = 4\n",
+    )
+    .unwrap();
+    let out = common::glossa(&["speak", "--score", bad.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert!(
+        err.contains("bad_velum.toml: segment 1") && err.contains("velum_cm2"),
+        "{err}"
+    );
+}
