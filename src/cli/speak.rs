@@ -142,8 +142,8 @@ fn fmt_hz(f: &[f64]) -> String {
 /// A nasal's murmur, appended to its closure's line.
 fn murmur_line(m: &crate::speech::report::MurmurReport) -> String {
     format!(
-        "; murmur peak {:.0} Hz, {:+.1} dB vs vowels, >1 kHz/<500 Hz {:.1} dB (vowels {:.1} dB), port {:.2} cm²",
-        m.peak_hz, m.level_db, m.balance_db, m.vowel_balance_db, m.port_cm2
+        "; murmur peak {:.0} Hz (tract's lowest resonance {:.0} Hz), {:+.1} dB vs vowels, >1 kHz/<500 Hz {:.1} dB (vowels {:.1} dB), port {:.2} cm²",
+        m.peak_hz, m.tract_f1_hz, m.level_db, m.balance_db, m.vowel_balance_db, m.port_cm2
     )
 }
 

@@ -5,13 +5,17 @@
 //! against the vowels and the EPG contacts per zone; a nasal's closure and murmur (its spectral
 //! peak, level and balance, Fujimura 1962); a fricative's constriction, flow and spectrum
 //! (centre of gravity, Jongman, Wayland & Wong 2000) and periodicity.
-use super::execute::Trace;
+use super::execute::{Trace, TractState};
 use super::plan::Kind;
 use super::segments::{frication_at, voicing, Segment};
 use crate::acoustics::area3d::epg::Zone;
 use crate::acoustics::area3d::places::{narrowest, Place};
 use crate::acoustics::fft::fft_in_place;
-use crate::acoustics::lpc::track_formants;
+use crate::acoustics::lpc::{frame_formants, track_formants};
+use crate::acoustics::synth_td::nasal::nasal_tract;
+use crate::acoustics::synth_td::{
+    synthesize_speech, NasalBranch, Source, Sources, TdOptions, TractFrame,
+};
 use crate::acoustics::C64;
 use crate::acoustics::{formant_frequencies, nearest_vowel};
 
@@ -67,6 +71,12 @@ pub struct ClosureReport {
 pub struct MurmurReport {
     /// Frequency of the strongest spectral peak below [`MURMUR_PEAK_MAX_HZ`] (Hz).
     pub peak_hz: f64,
+    /// The lowest LPC resonance of the middle 40 ms and its bandwidth (Hz; empty if LPC found
+    /// none).
+    pub lpc_f1_hz: Vec<f64>,
+    /// The lowest resonance of the tract at the middle step with the nasal branch (its impulse
+    /// response through the line, Hz).
+    pub tract_f1_hz: f64,
     /// RMS level relative to the vowels' middles, dB.
     pub level_db: f64,
     /// Spectral balance: energy above 1 kHz against energy below 500 Hz, dB.
@@ -235,7 +245,7 @@ pub fn segment_reports(segs: &[Segment], trace: &Trace, x: &[f64], fs: f64) -> V
                 .kind
                 .closes()
                 .then(|| closure_report(s, trace, x, fs, vowel_rms)),
-            murmur: (s.kind == Kind::Nasal).then(|| murmur_report(s, segs, &around)),
+            murmur: (s.kind == Kind::Nasal).then(|| murmur_report(s, segs, trace, &around)),
             frication: (s.kind == Kind::Fricative)
                 .then(|| frication_report(s, segs, trace, &around)),
         })
@@ -322,19 +332,65 @@ pub fn periodicity(x: &[f64], fs: f64, t: f64, half: f64) -> f64 {
         .fold(0.0, f64::max)
 }
 
-fn murmur_report(seg: &Segment, segs: &[Segment], a: &Around) -> MurmurReport {
+/// The lowest resonance of the tract at `state` with the nasal branch open to `port_cm2`, Hz:
+/// the first spectral peak above 100 Hz of the line's impulse response (0.5 s, every loss), free
+/// of the source's harmonics that a spectral peak or an LPC pole of the murmur snap to.
+fn tract_murmur_hz(state: &TractState, port_cm2: f64) -> f64 {
+    let Ok(nose) = nasal_tract() else {
+        return f64::NAN;
+    };
+    let port = [port_cm2 * 1e-4];
+    let frame = TractFrame {
+        t_s: 0.0,
+        area: state.area.clone(),
+        voicing: 0.0,
+        f0_hz: 100.0,
+    };
+    let sources = Sources {
+        nasal: Some(NasalBranch {
+            tract: &nose,
+            at_m: state.velum_at_m,
+            port_m2: &port,
+        }),
+        ..Default::default()
+    };
+    let o = TdOptions {
+        source: Source::Impulse,
+        ..Default::default()
+    };
+    let Ok(out) = synthesize_speech(&[frame], &sources, 0.5, &o) else {
+        return f64::NAN;
+    };
+    let fs = f64::from(out.sample_rate);
+    let (p, df) = power_spectrum(&out.samples, fs, 0.25, 0.25);
+    let first = ((100.0 / df) as usize).max(1);
+    (first..p.len() - 1)
+        .find(|&k| p[k] > p[k - 1] && p[k] >= p[k + 1])
+        .map_or(f64::NAN, |k| k as f64 * df)
+}
+
+fn murmur_report(seg: &Segment, segs: &[Segment], trace: &Trace, a: &Around) -> MurmurReport {
     let t = middle(seg);
+    let port_cm2 = super::segments::port_cm2(segs, t);
     let (p, df) = power_spectrum(a.x, a.fs, t, MID_WINDOW_S);
     let vowel_balance = vowel_mean(segs, &|tv| {
         let (pv, dv) = power_spectrum(a.x, a.fs, tv, MID_WINDOW_S);
         spectral_balance_db(&pv, dv)
     });
+    let i0 = ((t - 0.02) * a.fs).max(0.0) as usize;
+    let i1 = (((t + 0.02) * a.fs) as usize).min(a.x.len());
+    let order = 2 + a.fs as usize / 1000;
+    let lpc = frame_formants(&a.x[i0.min(i1)..i1], a.fs, order, 5000.0);
     MurmurReport {
         peak_hz: peak_below(&p, df, MURMUR_PEAK_MAX_HZ),
+        lpc_f1_hz: lpc
+            .first()
+            .map_or(Vec::new(), |f| vec![f.freq_hz, f.bandwidth_hz]),
         level_db: (a.db)(rms(a.x, a.fs, t, LEVEL_WINDOW_S)),
         balance_db: spectral_balance_db(&p, df),
         vowel_balance_db: vowel_balance,
-        port_cm2: super::segments::port_cm2(segs, t),
+        tract_f1_hz: tract_murmur_hz(state_at(trace, t), port_cm2),
+        port_cm2,
     }
 }
 

@@ -334,13 +334,21 @@ fn nasal_murmur_is_low_strong_and_dull_as_measured() {
     let m = n.report.segments[1].murmur.as_ref().expect("a murmur");
     let oral = d.report.segments[1].closure.as_ref().expect("a closure");
     eprintln!(
-        "/n/ murmur: peak {:.0} Hz, {:+.1} dB re vowels, balance {:.1} dB (vowels {:.1} dB), \
-         port {:.2} cm²; /d/ closure {:+.1} dB",
-        m.peak_hz, m.level_db, m.balance_db, m.vowel_balance_db, m.port_cm2, oral.level_db
+        "/n/ murmur: peak {:.0} Hz (LPC F1, bandwidth {:.0?} Hz; the tract's lowest resonance \
+         {:.0} Hz), {:+.1} dB re vowels, balance {:.1} dB (vowels {:.1} dB), port {:.2} cm²; \
+         /d/ closure {:+.1} dB",
+        m.peak_hz,
+        m.lpc_f1_hz,
+        m.tract_f1_hz,
+        m.level_db,
+        m.balance_db,
+        m.vowel_balance_db,
+        m.port_cm2,
+        oral.level_db
     );
     assert!(c.sealed && c.closed_cm > 0.0, "{c:?}");
     assert!(c.epg_contacts[0] > 0 && c.epg_contacts[2] == 0, "{c:?}");
-    assert!(m.peak_hz < 400.0, "{m:?}");
+    assert!(m.peak_hz < 400.0 && m.tract_f1_hz < 400.0, "{m:?}");
     assert!(m.level_db > -20.0 && m.level_db < 0.0, "{m:?}");
     assert!(m.level_db > oral.level_db + 10.0, "{m:?} vs {oral:?}");
     assert!(m.balance_db < m.vowel_balance_db - 6.0, "{m:?}");
