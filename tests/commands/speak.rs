@@ -409,3 +409,27 @@ fn speak_rejects_a_bad_port_area() {
         "{err}"
     );
 }
+
+/// The nasal and fricative score runs through the command: its /n/ and /s/ segments carry the
+/// `murmur` and `frication` reports, and no segment of another kind does.
+#[test]
+fn speak_the_nasal_and_fricative_score() {
+    let score = concat!(env!("CARGO_MANIFEST_DIR"), "/data/scores/anasa.toml");
+    let v = common::json_ok(&common::glossa(&["speak", "--score", score, "--json"]));
+    let segs = v["segments"].as_array().unwrap();
+    let kinds: Vec<&str> = segs
+        .iter()
+        .map(|s| s["kind"].as_str().unwrap_or(""))
+        .collect();
+    assert_eq!(
+        kinds,
+        ["vowel", "nasal", "vowel", "fricative", "vowel"],
+        "{v}"
+    );
+    assert!(segs[1]["murmur"]["peak_hz"].is_number() && segs[1]["closure"]["sealed"].is_boolean());
+    assert!(segs[3]["frication"]["centre_of_gravity_hz"].is_number());
+    for (i, s) in segs.iter().enumerate() {
+        assert_eq!(s["murmur"].is_null(), i != 1, "{s}");
+        assert_eq!(s["frication"].is_null(), i != 3, "{s}");
+    }
+}
