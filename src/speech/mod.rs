@@ -7,6 +7,7 @@ pub mod plan;
 pub mod report;
 pub mod score;
 pub mod segments;
+pub mod spectrum;
 
 use crate::acoustics::area3d::epg::Frame as EpgFrame;
 use crate::acoustics::synth_td::nasal::nasal_tract;
@@ -44,6 +45,17 @@ const MODEL_NASAL: &str = "Kelly-Lochbaum line, Sondhi-Schroeter losses, Flanaga
 const MODEL_FRICATION: &str = "Kelly-Lochbaum line, Sondhi-Schroeter losses, Flanagan radiation; frication: a pressure source p = K U^3/A^2.5 (Stevens 1971) downstream of the constriction";
 /// With both.
 const MODEL_NASAL_FRICATION: &str = "Kelly-Lochbaum line, Sondhi-Schroeter losses, Flanagan radiation; nasal branch (Dang et al. 1994) by a three-way junction at the velum, radiating at the nostrils; frication: a pressure source p = K U^3/A^2.5 (Stevens 1971) downstream of the constriction";
+
+/// The synthesis model that said `src`: the line, with the nasal branch and the frication
+/// source when they sounded.
+fn synthesis_model(src: &segments::SourceFrames) -> &'static str {
+    match (src.nasal(), src.fricated()) {
+        (false, false) => MODEL,
+        (true, false) => MODEL_NASAL,
+        (false, true) => MODEL_FRICATION,
+        (true, true) => MODEL_NASAL_FRICATION,
+    }
+}
 
 /// The time-domain synthesis, as run.
 #[derive(Debug, Clone, serde::Serialize)]
@@ -155,12 +167,6 @@ pub fn voice(
     let synth_s = synth_clock.elapsed().as_secs_f64();
     let fs = f64::from(out.sample_rate);
     let segments = report::segment_reports(&segs, &trace, &out.samples, fs);
-    let model = match (src.nasal(), src.fricated()) {
-        (false, false) => MODEL,
-        (true, false) => MODEL_NASAL,
-        (false, true) => MODEL_FRICATION,
-        (true, true) => MODEL_NASAL_FRICATION,
-    };
     let wall_s = clock.elapsed().as_secs_f64();
     let report = SpeakReport {
         utterance: utterance.to_string(),
@@ -173,7 +179,7 @@ pub fn voice(
         activation_tau_s: [plan::TAU_RISE_S, plan::TAU_FALL_S],
         solver: trace.stats,
         synthesis: SynthesisReport {
-            model,
+            model: synthesis_model(&src),
             sample_rate: out.sample_rate,
             internal_rate: out.internal_rate,
             sections: out.sections,

@@ -8,15 +8,16 @@
 use super::execute::{Trace, TractState};
 use super::plan::Kind;
 use super::segments::{frication_at, voicing, Segment};
+use super::spectrum::{
+    centre_of_gravity_hz, peak_below, periodicity, power_spectrum, spectral_balance_db,
+};
 use crate::acoustics::area3d::epg::Zone;
 use crate::acoustics::area3d::places::{narrowest, Place};
-use crate::acoustics::fft::fft_in_place;
 use crate::acoustics::lpc::{frame_formants, track_formants};
 use crate::acoustics::synth_td::nasal::nasal_tract;
 use crate::acoustics::synth_td::{
     synthesize_speech, NasalBranch, Source, Sources, TdOptions, TractFrame,
 };
-use crate::acoustics::C64;
 use crate::acoustics::{formant_frequencies, nearest_vowel};
 
 /// Half-width of the window analysed around a segment's middle, s (two 40 ms LPC frames).
@@ -257,79 +258,6 @@ struct Around<'a> {
     x: &'a [f64],
     fs: f64,
     db: &'a dyn Fn(f64) -> f64,
-}
-
-/// Power spectrum of `x` over [t − half, t + half] (Hann window, zero-padded to a power of two):
-/// the power per bin from 0 to fs/2, and the bin spacing (Hz).
-pub fn power_spectrum(x: &[f64], fs: f64, t: f64, half: f64) -> (Vec<f64>, f64) {
-    let i0 = ((t - half) * fs).max(0.0) as usize;
-    let i1 = (((t + half) * fs) as usize).min(x.len());
-    let seg = &x[i0.min(i1)..i1];
-    let n = seg.len().max(2).next_power_of_two();
-    let len = seg.len().max(1) as f64;
-    let mut z: Vec<C64> = (0..n)
-        .map(|i| {
-            let w = 0.5 - 0.5 * (2.0 * std::f64::consts::PI * i as f64 / len).cos();
-            C64::new(seg.get(i).map_or(0.0, |v| v * w), 0.0)
-        })
-        .collect();
-    fft_in_place(&mut z, false);
-    (
-        z[..n / 2].iter().map(|c| c.norm_sqr()).collect(),
-        fs / n as f64,
-    )
-}
-
-/// Energy of a power spectrum between `lo` and `hi` Hz.
-fn band(p: &[f64], df: f64, lo: f64, hi: f64) -> f64 {
-    p.iter()
-        .enumerate()
-        .filter(|(k, _)| (lo..hi).contains(&(*k as f64 * df)))
-        .map(|(_, v)| v)
-        .sum()
-}
-
-/// Energy above 1 kHz against energy below 500 Hz, dB (the murmur's spectral balance).
-pub fn spectral_balance_db(p: &[f64], df: f64) -> f64 {
-    let high = band(p, df, 1000.0, f64::INFINITY);
-    let low = band(p, df, 0.0, 500.0);
-    10.0 * (high.max(1e-300) / low.max(1e-300)).log10()
-}
-
-/// Power-weighted mean frequency of a power spectrum below `f_max`, Hz (the first spectral
-/// moment, Forrest et al. 1988, as Jongman et al. 2000 measure fricatives).
-pub fn centre_of_gravity_hz(p: &[f64], df: f64, f_max: f64) -> f64 {
-    let top = ((f_max / df) as usize + 1).min(p.len());
-    let total: f64 = p[..top].iter().sum();
-    let moment: f64 = p[..top]
-        .iter()
-        .enumerate()
-        .map(|(k, v)| k as f64 * df * v)
-        .sum();
-    moment / total.max(1e-300)
-}
-
-/// Frequency of the strongest bin below `f_max`, Hz.
-fn peak_below(p: &[f64], df: f64, f_max: f64) -> f64 {
-    let top = ((f_max / df) as usize).min(p.len());
-    (1..top).max_by(|&a, &b| p[a].total_cmp(&p[b])).unwrap_or(0) as f64 * df
-}
-
-/// Largest normalised autocorrelation of `x` over [t − half, t + half] at lags of 2.5–20 ms.
-pub fn periodicity(x: &[f64], fs: f64, t: f64, half: f64) -> f64 {
-    let i0 = ((t - half) * fs).max(0.0) as usize;
-    let i1 = (((t + half) * fs) as usize).min(x.len());
-    let seg = &x[i0.min(i1)..i1];
-    let (lo, hi) = ((0.0025 * fs) as usize, (0.02 * fs) as usize);
-    (lo..hi.min(seg.len() / 2))
-        .map(|lag| {
-            let (a, b) = (&seg[..seg.len() - lag], &seg[lag..]);
-            let ab: f64 = a.iter().zip(b).map(|(p, q)| p * q).sum();
-            let (aa, bb): (f64, f64) =
-                (a.iter().map(|v| v * v).sum(), b.iter().map(|v| v * v).sum());
-            ab / (aa * bb).sqrt().max(1e-300)
-        })
-        .fold(0.0, f64::max)
 }
 
 /// The lowest resonance of the tract at `state` with the nasal branch open to `port_cm2`, Hz:

@@ -25,7 +25,8 @@ pub const CLOSURE_SEARCH_S: f64 = 0.15;
 /// F0 declination over the utterance: F0 falls from (1 + d) to (1 − d) times the mean.
 pub const DECLINATION: f64 = 0.05;
 /// A fricative's segment: the steps with its place narrower than this, cm² (three times the
-/// /s/ target's 0.10 cm²; the source, ∝ A^(−5/2) at a given flow, is 15 dB weaker there).
+/// /s/ target's 0.1 cm²; with the glottis abducted the source there, K·U³/A^(5/2), is 8 dB below
+/// its strength at 0.1 cm²: 618 against 332 cm³/s of flow offsets most of the wider area).
 pub const FRICATION_MAX_CM2: f64 = 0.3;
 /// Time the velum takes to lower before a nasal's closure and to rise after its release, s
 /// (a raised-cosine ramp; assumed, docs/design/acoustics.md).
