@@ -34,7 +34,8 @@ pub const NASAL_PORT_CM2: f64 = 0.25;
 /// searches from /t/'s pattern (every unit ≤ 0.7), scored by the worse of the two areas'
 /// log-distance from 0.1 cm², no section sealed: a pattern tuned on the static equilibrium
 /// alone (0.099 cm²) sealed in the utterance (the blade overshoots coming from /a/), one tuned
-/// on the utterance alone held 0.51 cm² statically (docs/design/acoustics.md).
+/// on the utterance alone held 0.51 cm² statically (docs/design/acoustics.md). Its static
+/// posture is `data/targets/s.csv`.
 pub const S_PATTERN: &str = "GGa=0.0614,GGm=0.0303,GGp=0.2193,HG=0.6870,SLa=0.2252,IL=0.0576,Va=0.0312,Vp=0.1016,Ta=0.2959,Tm=0.6188,Tp=0.2583,GH=0.2387,MH=0.7000,JO=0.0201,JC=0.6300";
 
 /// What kind of sound a phoneme is.
@@ -346,6 +347,8 @@ mod tests {
         assert!(Kind::Nasal.closes() && !Kind::Fricative.closes());
         let e = parse_utterance("a z a").unwrap_err().to_string();
         assert!(e.contains("n s"), "{e}");
+        let s_target = include_str!("../../data/targets/s.csv");
+        assert!(crate::control::targets::parse_target_csv(s_target, "s.csv").is_ok());
     }
 
     #[test]

@@ -433,3 +433,27 @@ fn speak_the_nasal_and_fricative_score() {
         assert_eq!(s["frication"].is_null(), i != 3, "{s}");
     }
 }
+
+/// The /s/ command holds the blade statically (from rest, every contact pair) at 0.05–0.15 cm²
+/// under the alveolar ridge without sealing any section, as the issue asks of a fricative target.
+#[test]
+fn the_s_command_narrows_the_alveolar_section_statically() {
+    let act = glossa::speech::plan::S_PATTERN;
+    let v = common::json_ok(&common::glossa(&[
+        "simulate",
+        "--act",
+        act,
+        "--contact",
+        "all",
+        "--json",
+    ]));
+    let cs = v["tract"]["constrictions"].as_array().unwrap();
+    let alveolar = cs.iter().find(|c| c["place"] == "alveolar").unwrap();
+    let area = alveolar["min_area_cm2"].as_f64().unwrap();
+    eprintln!("/s/ statically: alveolar {area:.3} cm²");
+    assert!((0.05..0.15).contains(&area), "{alveolar}");
+    assert!(
+        cs.iter().all(|c| c["closed_cm"].as_f64() == Some(0.0)),
+        "{v}"
+    );
+}
