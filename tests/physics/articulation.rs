@@ -163,17 +163,7 @@ impl Shape {
         eprintln!(
             "{pattern}: jaw {:+.1}°, {}\n{}",
             shape.jaw_deg,
-            shape
-                .cs
-                .iter()
-                .map(|c| format!(
-                    "{} {:.3} cm² (closed {:.2} cm)",
-                    c.place.name(),
-                    c.min_area_cm2,
-                    c.closed_cm
-                ))
-                .collect::<Vec<_>>()
-                .join(", "),
+            describe(&shape.cs),
             shape.epg.palatogram()
         );
         shape
@@ -196,6 +186,17 @@ impl Shape {
     fn closed_cm(&self) -> f64 {
         self.cs.iter().map(|c| c.closed_cm).sum()
     }
+}
+
+/// Each place's narrowest section and closed length, for the test log.
+fn describe(cs: &[glossa::acoustics::area3d::places::Constriction]) -> String {
+    cs.iter()
+        .map(|c| {
+            let (place, area, closed) = (c.place.name(), c.min_area_cm2, c.closed_cm);
+            format!("{place} {area:.3} cm² (closed {closed:.2} cm)")
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 /// The /i/ pattern (a ≤ 0.7).
@@ -284,15 +285,7 @@ fn palatal_seal_at(level: u32, roof_faces: bool) -> (f64, Vec<usize>) {
         .collect();
     eprintln!(
         "level {level}, roof faces {roof_faces}: {}\n{}",
-        cs.iter()
-            .map(|c| format!(
-                "{} {:.3} cm² (closed {:.2})",
-                c.place.name(),
-                c.min_area_cm2,
-                c.closed_cm
-            ))
-            .collect::<Vec<_>>()
-            .join(", "),
+        describe(&cs),
         epg.palatogram()
     );
     (palatal.closed_cm, rows)
