@@ -9,7 +9,6 @@ use std::path::{Path, PathBuf};
 /// Where `--record FILE` writes: a bare file name goes under `recordings/`, a path with a folder
 /// (relative or absolute) as given. The name must end in `.rrd` (what the viewer opens).
 pub fn resolve_path(name: &str) -> Result<PathBuf> {
-    available()?;
     let p = Path::new(name);
     if name.trim().is_empty() || p.file_name().is_none() {
         return Err(GlossaError::Invalid(format!(
@@ -21,6 +20,8 @@ pub fn resolve_path(name: &str) -> Result<PathBuf> {
             "recording {name}: the file name must end in .rrd"
         )));
     }
+    // A bad name is bad input whatever the build; a good one needs the `record` feature.
+    available()?;
     let bare = p.parent().is_none_or(|d| d.as_os_str().is_empty());
     Ok(if bare {
         Path::new("recordings").join(p)
