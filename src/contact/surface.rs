@@ -108,6 +108,14 @@ impl ContactSurface {
         }
     }
 
+    /// Whether p lies inside the wall or within `gap` (m) of it ([`Self::signed_distance`]);
+    /// a point farther than `gap` from the bounding box is rejected without the polygon walk.
+    pub fn is_within(&self, p: &Vector3<f64>, gap: f64) -> bool {
+        let q = Vector2::new(p.x, p.y + self.vault_at(p.z).0);
+        let off_box = (self.lo - q).sup(&(q - self.hi)).sup(&Vector2::zeros());
+        off_box.norm() <= gap && self.signed_distance(p) <= gap
+    }
+
     /// The penetration of p, if it lies inside the wall.
     pub fn query(&self, p: &Vector3<f64>) -> Option<Hit> {
         if !self.near(p) {
@@ -184,6 +192,8 @@ mod tests {
         assert!((d - s.query(&inside).unwrap().d).abs() < 1e-15);
         assert!((s.signed_distance(&Vector3::new(0.0, 0.05, 0.0)) - 0.05).abs() < 1e-15);
         assert!((s.signed_distance(&Vector3::new(1.3, 0.4, 0.0)) - 0.5).abs() < 1e-12);
+        assert!(s.is_within(&inside, 0.0) && s.is_within(&Vector3::new(0.0, 0.05, 0.0), 0.06));
+        assert!(!s.is_within(&Vector3::new(1.3, 0.4, 0.0), 0.49));
     }
 
     #[test]

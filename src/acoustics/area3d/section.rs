@@ -53,10 +53,9 @@ const MAX_STEP: f64 = 0.002;
 /// area function agree on where the tongue meets the roof.
 pub const CONTACT_GAP: f64 = 0.0005;
 /// The largest air chord (m) under a tongue face whose corners all touch the roof that still
-/// counts as contact: the face's sagitta against the roof, h²κ/8, for level-1 faces (h up to
-/// ≈ 1.2 cm) under the vault (κ ≈ 0.5 cm⁻¹) and the arched midsagittal palate, with margin.
-/// A longer chord under such a face is air against another wall (e.g. the pharyngeal wall
-/// beside the velum).
+/// counts as contact: above the stand-off such faces show against the vaulted palate at level 1
+/// (their sagitta h²κ/8, measured 0.5–1.2 mm), with margin. A longer chord under such a face is
+/// air against another wall (e.g. the pharyngeal wall beside the velum).
 pub const ROOF_STANDOFF: f64 = 0.002;
 const G: f64 = 0.288_675_134_594_812_9; // 1/(2√3): 2-point Gauss abscissa on [-1/2, 1/2]
 

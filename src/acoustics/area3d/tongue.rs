@@ -75,7 +75,7 @@ impl TongueSurface {
     pub fn on_roof(&self, x: &[Vector3<f64>], roof: &ContactSurface) -> Vec<bool> {
         let mut near: Vec<Option<bool>> = vec![None; x.len()];
         let mut touches =
-            |i: usize| *near[i].get_or_insert_with(|| roof.signed_distance(&x[i]) <= CONTACT_GAP);
+            |i: usize| *near[i].get_or_insert_with(|| roof.is_within(&x[i], CONTACT_GAP));
         self.triangles
             .iter()
             .map(|t| touches(t[0]) && touches(t[1]) && touches(t[2]))
