@@ -119,6 +119,7 @@ impl Effect for MeanDilatationEffect {
                 0.0,
                 &mut forces,
                 want_k.then_some(&mut kb),
+                None,
             )
             .map_err(|det| EvalError::Inverted { element: ei, det })?;
             self.pressures[ei] = p;
@@ -131,7 +132,8 @@ impl Effect for MeanDilatationEffect {
 }
 
 /// One element's mean-dilatation forces (added to `forces`) and, if asked, its upper-triangle
-/// stiffness blocks (added to `kblocks`), from the Gauss-point deformation gradients `fs` (shared
+/// stiffness blocks (added to `kblocks`; the pressure's geometric blocks to `geo` instead when
+/// given), from the Gauss-point deformation gradients `fs` (shared
 /// with the tissue law when both run in one pass), the bulk law taken at J̄ + `shift` (see
 /// [`Augmented`]). Returns (energy V₀U(J̄ + shift), p = U'(J̄ + shift), J̄), or Err(det) if a
 /// Gauss point is inverted.
@@ -142,6 +144,7 @@ pub(crate) fn add_mean_dilatation(
     shift: f64,
     forces: &mut [Vector3<f64>; 8],
     kblocks: Option<&mut [Matrix3<f64>; 36]>,
+    mut geo: Option<&mut [Matrix3<f64>; 36]>,
 ) -> Result<(f64, f64, f64), f64> {
     // v = Σ_q w_q J_q ; dv/dx_a = Σ_q w_q J_q ∇_x N_a = Σ_q w_q cof(F_q) G_a.
     let mut vol = 0.0;
@@ -183,7 +186,10 @@ pub(crate) fn add_mean_dilatation(
                     axial += inv_wj[q] * cg[q][a].cross(&cg[q][b]);
                 }
                 kb[s] += (u2 / v0) * dv[a] * dv[b].transpose();
-                kb[s] -= (u1 * axial).cross_matrix();
+                match geo.as_deref_mut() {
+                    Some(g) => g[s] -= (u1 * axial).cross_matrix(),
+                    None => kb[s] -= (u1 * axial).cross_matrix(),
+                }
                 s += 1;
             }
         }

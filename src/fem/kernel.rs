@@ -641,7 +641,7 @@ mod tests {
             let mut energy =
                 add_element(&e, &fs, &law.law, None, &mut forces, Some(&mut kb)).unwrap();
             if let Some(v) = law.mixed {
-                energy += add_mean_dilatation(&e, &fs, &v, 0.0, &mut forces, Some(&mut kb))
+                energy += add_mean_dilatation(&e, &fs, &v, 0.0, &mut forces, Some(&mut kb), None)
                     .unwrap()
                     .0;
             }

@@ -63,6 +63,10 @@ pub struct TissueEffect {
     pub augmented: Option<Augmented>,
     /// The multipliers are in use ([`Effect::use_multipliers`]).
     multipliers_on: bool,
+    /// The pressure's geometric (initial-stress) blocks go to the undamped stiffness, out of
+    /// Rayleigh damping β K_F (Eq. 2.10): set with the nearly incompressible law (see
+    /// [`TissueEffect::with_augmented_mean_dilatation`]).
+    undamped_pressure_geometry: bool,
     slots: Vec<[SlotRef; 36]>,
     /// The elements in the lane layouts of [`super::kernel`] (F for the check, and the whole
     /// evaluation when the law is an Ī₁ law without a Gauss-point penalty).
@@ -87,6 +91,7 @@ impl TissueEffect {
             mixed: None,
             augmented: None,
             multipliers_on: false,
+            undamped_pressure_geometry: false,
             slots: Vec::new(),
             soa,
             kernel: Kernel::detect(),
@@ -99,9 +104,11 @@ impl TissueEffect {
         self
     }
 
-    /// The law of the structure-of-arrays kernel, when this effect's law has one.
+    /// The law of the structure-of-arrays kernel, when this effect's law has one (the kernel
+    /// assembles one stiffness class, so not when the pressure's geometry is undamped).
     fn fast_law(&self) -> Option<FastLaw> {
         match (self.material.isochoric_i1(), self.penalty) {
+            _ if self.undamped_pressure_geometry => None,
             (Some(law), None) => Some(FastLaw {
                 law,
                 mixed: self.bulk_law(),
@@ -117,9 +124,12 @@ impl TissueEffect {
     }
 
     /// Mixed u–P with bulk law `law` whose static solves run by the method of multipliers
-    /// ([`Augmented`]) on the moderate law `moderate` (κ_a < κ).
+    /// ([`Augmented`]) on the moderate law `moderate` (κ_a < κ). The pressure's geometric
+    /// blocks stay out of the Rayleigh damping: p·∂²J̄ is indefinite, and with a κ-scaled
+    /// pressure transient β (2/h) of it is a negative damping that grows as the step shrinks.
     pub fn with_augmented_mean_dilatation(mut self, law: Volumetric, moderate: Volumetric) -> Self {
         self.mixed = Some(law);
+        self.undamped_pressure_geometry = true;
         self.augmented = Some(Augmented::new(
             law.kappa,
             moderate.kappa,
@@ -205,6 +215,11 @@ impl Effect for TissueEffect {
     }
     fn declare(&mut self, pb: &mut PatternBuilder) {
         self.slots = declare_elements(&self.elements, pb);
+        if self.undamped_pressure_geometry {
+            pb.set_fem(false);
+            declare_elements(&self.elements, pb);
+            pb.set_fem(true);
+        }
     }
     fn kind(&self) -> EffectKind {
         EffectKind::Tissue
@@ -258,6 +273,8 @@ impl Effect for TissueEffect {
         let mat = &*self.material;
         // One block buffer for all elements, cleared only when stiffness is wanted.
         let mut kb = [Matrix3::zeros(); 36];
+        let mut geo = [Matrix3::zeros(); 36];
+        let split = want_k && self.undamped_pressure_geometry;
         for (ei, e) in self.elements.iter().enumerate() {
             let x: [Vector3<f64>; 8] = std::array::from_fn(|a| ctx.x[e.nodes[a]]);
             let mut forces = [Vector3::zeros(); 8];
@@ -271,12 +288,24 @@ impl Effect for TissueEffect {
                 add_element(e, &fs, mat, self.penalty, &mut forces, blocks).map_err(inverted)?;
             if let Some(law) = &self.bulk_law() {
                 let blocks = want_k.then_some(&mut kb);
+                if split {
+                    geo.fill(Matrix3::zeros());
+                }
+                let geo_blocks = split.then_some(&mut geo);
+                let shift = self.dil_shift(ei);
                 let (en, _, _) =
-                    add_mean_dilatation(e, &fs, law, self.dil_shift(ei), &mut forces, blocks)
+                    add_mean_dilatation(e, &fs, law, shift, &mut forces, blocks, geo_blocks)
                         .map_err(inverted)?;
                 asm.energy += en;
             }
             scatter_element(e, &self.slots[ei], &forces, &kb, want_k, asm);
+            if split {
+                asm.set_fem(false);
+                for (s, blk) in self.slots[ei].iter().zip(&geo) {
+                    asm.add_block(*s, blk);
+                }
+                asm.set_fem(true);
+            }
         }
         Ok(())
     }

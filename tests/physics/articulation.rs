@@ -518,6 +518,54 @@ fn velar_closure_on_the_soft_velum_held_and_released_at_5_ms() {
     assert!(end > 1.0, "{end}");
 }
 
+/// Hard case at ν = 0.4999 (contact on, soft velum, dt = 5 ms, checked as [`run_checked`]): the
+/// /k/ seal made from rest seals over at least 0.5 cm through the last 0.1 s of a 0.5 s hold,
+/// keeps the tongue volume within 0.1 %, and ends within 0.05 cm of the static equilibrium at
+/// that ν (the trapezoidal rule's slow tail: at ν = 0.49 the same hold ends 0.08 cm away); held
+/// 0.3 s and released it reopens; all units at a = 1 run 0.3 s. (With the
+/// pressure's geometric stiffness in the Rayleigh damping the first step inverts an element.)
+#[test]
+fn nearly_incompressible_velar_seal_held_and_released_at_5_ms() {
+    let nearly = || {
+        articulating_with(EffectOptions {
+            poisson: Some(0.4999),
+            contact: ContactPair::ALL.to_vec(),
+            ..Default::default()
+        })
+    };
+    let on = parse_activations(VELAR_SEAL).unwrap();
+    let mut sim = nearly();
+    sim.equilibrate(&[0.0; 18], 0.0).unwrap();
+    let v0 = sim.tongue_volume();
+    let velar = run_checked(&mut sim, 0.005, 0.5, Place::Velar, &[0.0; 18], &|_| on);
+    let dv = sim.tongue_volume() / v0 - 1.0;
+    let dynamic = sim.posture();
+    let held = velar[80..]
+        .iter()
+        .map(|c| c.closed_cm)
+        .fold(f64::MAX, f64::min);
+    // The static solve starts where the dynamics did: the rest equilibrium.
+    sim.reset_to_rest();
+    sim.equilibrate(&[0.0; 18], 0.0).unwrap();
+    let st = sim.equilibrate(&on, 0.0).unwrap();
+    assert!(st.converged, "{st:?}");
+    let d = dynamic.max_distance(&sim.posture());
+    let velar = hold_then_release(&mut sim, VELAR_SEAL, 0.3, Place::Velar);
+    let end = velar.last().unwrap().min_area_cm2;
+    eprintln!(
+        "ν 0.4999: closed over ≥ {held:.2} cm while held, volume change {:.4} %, 0.5 s \
+         dynamic end {d:.4} cm from static, 0.2 s after release {end:.3} cm²",
+        dv * 100.0
+    );
+    assert!(held >= 0.5, "{held}");
+    assert!(dv.abs() < 1e-3, "volume changed by {:.3} %", dv * 100.0);
+    assert!(d < 0.05, "dynamic end {d} cm from the static equilibrium");
+    assert!(end > 1.0, "{end}");
+    run_checked(&mut nearly(), 0.005, 0.3, Place::Velar, &[0.0; 18], &|_| {
+        [1.0; 18]
+    });
+}
+
 /// All 18 units at a = 1 with contact, under the articulating law: the static solve converges
 /// and 0.3 s of dynamics at dt = 5 ms stay finite, in contact tolerance and near the static
 /// equilibrium.
