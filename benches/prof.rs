@@ -31,7 +31,7 @@ fn main() {
     let tf = t.elapsed().as_secs_f64() * 1e3 / n as f64;
     s.evaluate(&q, &a, 0.0, true, &mut ev).unwrap();
     let vals: Vec<f64> = ev.kf.iter().zip(&ev.ko).map(|(x, y)| x + y).collect();
-    let p = &s.system().pattern;
+    let p = s.system().pattern();
     let mut lin = SymSolver::new(p.n, &p.col_ptr, &p.row_idx);
     let t = Instant::now();
     for _ in 0..n {
@@ -48,7 +48,7 @@ fn main() {
     s.reset_stats();
     s.evaluate(&q, &a, 0.0, true, &mut ev).unwrap();
     println!("L len {}", lin.factor_len());
-    println!("level {level}: dofs {} nnz {}: eval+K {tk:.3} ms, eval {tf:.3} ms, factor {tfac:.3} ms, solve {tsol:.3} ms", s.n_dofs(), s.system().pattern.nnz());
+    println!("level {level}: dofs {} nnz {}: eval+K {tk:.3} ms, eval {tf:.3} ms, factor {tfac:.3} ms, solve {tsol:.3} ms", s.n_dofs(), s.system().pattern().nnz());
     for st in s.effect_stats() {
         if st.ms > 0.01 {
             println!("  {} {:.3}", st.name, st.ms);

@@ -304,7 +304,7 @@ impl Simulator {
 
     /// Per-effect evaluation statistics of the system.
     pub fn effect_stats(&self) -> &[EffectStats] {
-        &self.system.stats
+        self.system.effect_stats()
     }
 
     /// Zero the per-effect statistics (before a measured run).

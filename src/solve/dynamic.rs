@@ -210,7 +210,7 @@ pub struct DynamicSolver {
 impl DynamicSolver {
     /// A solver for `sys`'s sparse pattern, its buffers allocated.
     pub fn new(sys: &System) -> DynamicSolver {
-        let p = &sys.pattern;
+        let p = sys.pattern();
         let lin = SymSolver::new(p.n, &p.col_ptr, &p.row_idx);
         let lin_len = lin.factor_len();
         DynamicSolver {
@@ -250,14 +250,14 @@ impl DynamicSolver {
         cmm: f64,
         stats: &mut StepStats,
     ) -> Result<()> {
-        let p = &sys.pattern;
+        let p = sys.pattern();
         let n = p.n;
-        let beta = sys.beta;
+        let beta = sys.beta();
         for k in 0..self.s_vals.len() {
             self.s_vals[k] = self.eval.kf[k] + beta * cv * self.kf_damp[k] + self.eval.ko[k];
         }
         for d in 0..n {
-            self.s_vals[p.diag_index(d)] += cmm * sys.mass[d];
+            self.s_vals[p.diag_index(d)] += cmm * sys.mass()[d];
         }
         // An indefinite K_F (active muscles past their optimum length, buckling) is
         // amplified by the Rayleigh term; shift the diagonal until the matrix factors without
@@ -309,7 +309,7 @@ impl DynamicSolver {
     /// activations, or no motion), then remember this evaluation as the next secant's start.
     fn secant_mismatch(&mut self, sys: &System, q: &[f64], act: &[f64; N_UNITS]) -> Option<f64> {
         let comparable = self.sec_act == Some(*act);
-        let p = &sys.pattern;
+        let p = sys.pattern();
         let mut out = None;
         if comparable {
             // s = q − q₀, formed in place in the secant-start buffer (refilled with q below).
@@ -354,7 +354,7 @@ impl DynamicSolver {
             .eval
             .force
             .iter()
-            .zip(&sys.mass)
+            .zip(sys.mass())
             .map(|(f, m)| if *m > 0.0 { f / m } else { 0.0 })
             .collect();
         let n = q.len();
@@ -487,8 +487,8 @@ impl DynamicSolver {
         stats: &mut StepStats,
     ) -> Result<()> {
         let n = st.q.len();
-        let alpha = sys.alpha;
-        let beta = sys.beta;
+        let alpha = sys.alpha();
+        let beta = sys.beta();
         let trap = opt.integrator == Integrator::Trapezoidal;
         // Predictor: constant velocity (an acceleration term overshoots when forces step on).
         let mut q1 = std::mem::take(&mut self.q1);
@@ -576,7 +576,7 @@ impl DynamicSolver {
             for i in 0..n {
                 v1[i] = vel(&q1, i);
             }
-            let p = &sys.pattern;
+            let p = sys.pattern();
             if carry && carried && !need_k {
                 self.kv.copy_from_slice(&self.carry.w);
             } else {
@@ -584,7 +584,7 @@ impl DynamicSolver {
                 self.carry.age = 0;
             }
             for i in 0..n {
-                let m = sys.mass[i];
+                let m = sys.mass()[i];
                 self.r[i] =
                     self.eval.force[i] - alpha * m * v1[i] - beta * self.kv[i] - m * acc(&q1, i);
             }

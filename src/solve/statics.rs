@@ -138,7 +138,7 @@ pub struct StaticSolver {
 impl StaticSolver {
     /// A solver for `sys`'s sparse pattern, its buffers allocated.
     pub fn new(sys: &System) -> StaticSolver {
-        let p = &sys.pattern;
+        let p = sys.pattern();
         let qn = QuasiNewton::default();
         StaticSolver {
             lin: SymSolver::new(p.n, &p.col_ptr, &p.row_idx),
@@ -174,7 +174,7 @@ impl StaticSolver {
         let mut shift = 0.0;
         let diag_scale: f64 = (0..n)
             .map(|d| {
-                let k = sys.pattern.diag_index(d);
+                let k = sys.pattern().diag_index(d);
                 (self.eval.kf[k] + self.eval.ko[k]).abs()
             })
             .fold(0.0, f64::max);
@@ -188,7 +188,7 @@ impl StaticSolver {
             }
             if shift > 0.0 {
                 for d in 0..n {
-                    self.s_vals[sys.pattern.diag_index(d)] += shift * diag_scale;
+                    self.s_vals[sys.pattern().diag_index(d)] += shift * diag_scale;
                 }
             }
             let ok = self.lin.factor(&self.s_vals);
@@ -356,7 +356,7 @@ impl StaticSolver {
         // `fresh`: self.eval holds the tangent at q, to be factored; otherwise the kept
         // factorisation (with the secant pairs) gives the direction.
         let mut fresh = true;
-        if opt.lagged && qn.rest_cache && sys.points.rest_q() == q {
+        if opt.lagged && qn.rest_cache && sys.points().rest_q() == q {
             st.rest_cache_hit = self.load_rest_factor(sys, q, time, &mut st)?;
             fresh = false;
         }

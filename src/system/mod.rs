@@ -40,19 +40,19 @@ impl EffectStats {
 /// generalized force Q(q) and stiffness K = −∂Q/∂q (thesis Eq. 2.1, Eq. 2.6).
 pub struct System {
     /// The points and their generalized coordinates.
-    pub points: Points,
+    points: Points,
     /// The effects (tissue, muscles, contact, body forces) summed into Q(q).
-    pub effects: Vec<Box<dyn Effect>>,
+    effects: Vec<Box<dyn Effect>>,
     /// Per-effect counters, in the order of `effects`.
-    pub stats: Vec<EffectStats>,
+    stats: Vec<EffectStats>,
     /// Fixed sparse pattern of the stiffness and its scatter program.
-    pub pattern: Pattern,
+    pattern: Pattern,
     /// Diagonal generalized mass.
-    pub mass: Vec<f64>,
+    mass: Vec<f64>,
     /// Rayleigh damping D = α M + β K_F (thesis Eq. 2.10).
-    pub alpha: f64,
+    alpha: f64,
     /// Stiffness-proportional Rayleigh coefficient β (s).
-    pub beta: f64,
+    beta: f64,
     asm: Assembly,
     x: Vec<Vector3<f64>>,
 }
@@ -120,6 +120,41 @@ impl System {
             asm,
             x: Vec::new(),
         }
+    }
+
+    /// The points and their generalized coordinates.
+    pub fn points(&self) -> &Points {
+        &self.points
+    }
+
+    /// The effects summed into Q(q), in evaluation order.
+    pub fn effects(&self) -> &[Box<dyn Effect>] {
+        &self.effects
+    }
+
+    /// Per-effect counters, in the order of [`System::effects`].
+    pub fn effect_stats(&self) -> &[EffectStats] {
+        &self.stats
+    }
+
+    /// Fixed sparse pattern of the stiffness (CSC, upper triangle).
+    pub fn pattern(&self) -> &Pattern {
+        &self.pattern
+    }
+
+    /// Diagonal generalized mass (kg, or kg·m² for the jaw angle).
+    pub fn mass(&self) -> &[f64] {
+        &self.mass
+    }
+
+    /// Mass-proportional Rayleigh coefficient α (1/s) of D = α M + β K_F.
+    pub fn alpha(&self) -> f64 {
+        self.alpha
+    }
+
+    /// Stiffness-proportional Rayleigh coefficient β (s) of D = α M + β K_F.
+    pub fn beta(&self) -> f64 {
+        self.beta
     }
 
     /// Number of generalized coordinates.

@@ -367,7 +367,7 @@ fn run_checked(
         assert!(st.q.iter().chain(&st.v).all(|v| v.is_finite()));
         let kinetic: f64 =
             st.v.iter()
-                .zip(&sim.system().mass)
+                .zip(sim.system().mass())
                 .map(|(v, m)| 0.5 * m * v * v)
                 .sum();
         assert!(kinetic < 1.0, "kinetic energy {kinetic} J at t = {}", st.t);

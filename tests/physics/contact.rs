@@ -66,7 +66,7 @@ fn block(top_dy: f64) -> (System, Vec<usize>, Vec<usize>, Vec<f64>) {
         )),
     ];
     let sys = System::new(rig.points.clone(), effects, &[], 0.0, 0.0);
-    let mut q = sys.points.rest_q();
+    let mut q = sys.points().rest_q();
     // Start the free nodes where the held face puts them (a uniform guess), inside the half-space.
     for (p, x) in mesh.nodes.iter().enumerate() {
         if let Some(d) = rig.dof_of[p] {
@@ -78,7 +78,7 @@ fn block(top_dy: f64) -> (System, Vec<usize>, Vec<usize>, Vec<f64>) {
 
 fn contact_readout(sys: &System) -> (f64, f64, usize) {
     let r = sys
-        .stats
+        .effect_stats()
         .iter()
         .find(|s| s.name == "contact floor")
         .unwrap()

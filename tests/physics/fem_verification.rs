@@ -31,7 +31,7 @@ fn patch_test_homogeneous_deformation_is_exact() {
         let mat: Arc<dyn Material> = Arc::new(IsochoricI1::NeoHookean { mu: 1000.0 });
         let vol = Volumetric::from_poisson(1000.0, 0.45);
         let mut sys = rig.system(mat, Some((vol, mixed)), &[]);
-        let mut q = sys.points.rest_q();
+        let mut q = sys.points().rest_q();
         let mut solver = StaticSolver::new(&sys);
         let st = solver
             .solve(&mut sys, &mut q, &ZERO, 0.0, &NewtonOptions::default())
@@ -92,7 +92,7 @@ fn uniaxial_stretch_matches_closed_form() {
     }
     let mat: Arc<dyn Material> = Arc::new(IsochoricI1::NeoHookean { mu });
     let mut sys = rig.system(mat, Some((vol, true)), &[]);
-    let mut q = sys.points.rest_q();
+    let mut q = sys.points().rest_q();
     StaticSolver::new(&sys)
         .solve(&mut sys, &mut q, &ZERO, 0.0, &NewtonOptions::default())
         .unwrap();
@@ -164,7 +164,7 @@ fn cantilever_tip_deflection_matches_beam_theory() {
             .collect();
         let mat: Arc<dyn Material> = Arc::new(IsochoricI1::NeoHookean { mu });
         let mut sys = rig.system(mat, Some((Volumetric::from_poisson(mu, nu), true)), &loads);
-        let mut q = sys.points.rest_q();
+        let mut q = sys.points().rest_q();
         StaticSolver::new(&sys)
             .solve(&mut sys, &mut q, &ZERO, 0.0, &NewtonOptions::default())
             .unwrap();
@@ -213,7 +213,7 @@ fn corotated_rigid_rotation_is_stress_free() {
     for (name, mat) in laws {
         let rig = Rig::new(&mesh, |_, _| false).unwrap();
         let mut sys = rig.system(mat, None, &[]);
-        let mut q = sys.points.rest_q();
+        let mut q = sys.points().rest_q();
         for (p, x) in mesh.nodes.iter().enumerate() {
             let d = rig.dof_of[p].unwrap();
             let y = rot * x + shift;
@@ -265,7 +265,7 @@ fn corotated_small_strain_agrees_with_linear_and_neo_hookean() {
     for (name, mat) in laws {
         let rig = Rig::new(&mesh, |_, x| x.x.abs() < 1e-12).unwrap();
         let mut sys = rig.system(mat, Some((Volumetric::from_poisson(mu, nu), true)), &loads);
-        let mut q = sys.points.rest_q();
+        let mut q = sys.points().rest_q();
         let st = StaticSolver::new(&sys)
             .solve(&mut sys, &mut q, &ZERO, 0.0, &NewtonOptions::default())
             .unwrap();

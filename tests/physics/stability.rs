@@ -27,7 +27,7 @@ fn kinetic(s: &Simulator, st: &DynState) -> f64 {
     0.5 * st
         .v
         .iter()
-        .zip(&s.system().mass)
+        .zip(s.system().mass())
         .map(|(v, m)| m * v * v)
         .sum::<f64>()
 }

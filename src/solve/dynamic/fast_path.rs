@@ -147,9 +147,9 @@ impl DynamicSolver {
                 c.w[j] += k * d[i];
             }
         }
-        let f = cv / (1.0 + sys.beta * cv);
+        let f = cv / (1.0 + sys.beta() * cv);
         for i in 0..n {
-            let kfd = c.r0[i] - c.w[i] - (cmm * sys.mass[i] + self.meta.shift) * d[i];
+            let kfd = c.r0[i] - c.w[i] - (cmm * sys.mass()[i] + self.meta.shift) * d[i];
             c.w[i] = self.kv[i] + f * kfd;
         }
         c.v.clear();
