@@ -173,7 +173,7 @@ impl Simulator {
 
     /// Settings of the static solver's quasi-Newton iteration (memory, stall test, rest cache).
     pub fn quasi_newton_mut(&mut self) -> &mut QuasiNewton {
-        &mut self.statics.quasi_newton
+        self.statics.quasi_newton_mut()
     }
 
     /// Forget the static solver's cached rest factorisation (the next solve from rest factors

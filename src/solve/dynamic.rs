@@ -165,7 +165,7 @@ pub struct StepStats {
 /// Rayleigh damping Eq. 2.10), with its buffers and cached factorisations.
 pub struct DynamicSolver {
     /// Sparse symmetric solver of the step matrix.
-    pub lin: SymSolver,
+    lin: SymSolver,
     eval: Eval,
     s_vals: Vec<f64>,
     kv: Vec<f64>,

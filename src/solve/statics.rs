@@ -122,9 +122,9 @@ struct RestFactor {
 /// Newton solver state kept across solves: the analysed pattern and buffers.
 pub struct StaticSolver {
     /// Sparse symmetric solver of the tangent.
-    pub lin: SymSolver,
-    /// How the lagged solver uses its factorisation (public so benchmarks can compare).
-    pub quasi_newton: QuasiNewton,
+    lin: SymSolver,
+    /// How the lagged solver uses its factorisation (settable so benchmarks can compare).
+    quasi_newton: QuasiNewton,
     eval: Eval,
     scratch: Eval,
     s_vals: Vec<f64>,
@@ -152,6 +152,16 @@ impl StaticSolver {
             rest: None,
             history: Vec::new(),
         }
+    }
+
+    /// How the lagged solver uses its factorisation.
+    pub fn quasi_newton(&self) -> &QuasiNewton {
+        &self.quasi_newton
+    }
+
+    /// See [`StaticSolver::quasi_newton`].
+    pub fn quasi_newton_mut(&mut self) -> &mut QuasiNewton {
+        &mut self.quasi_newton
     }
 
     /// Forget the cached rest factorisation (call after changing the system's effects in place;
