@@ -1,6 +1,6 @@
 //! The static scene of a recording: what the writer thread needs to turn a frame into rerun
 //! archetypes (tongue surface triangles, rest positions, elements, fibres, rigid meshes), copied
-//! once from the `Simulator`'s public fields, and the static entities logged at the start.
+//! once through the `Simulator`'s read accessors, and the static entities logged at the start.
 use super::file::{Out, WriteResult};
 use crate::acoustics::area3d::Extractor;
 use crate::acoustics::LipTable;
