@@ -173,7 +173,7 @@ impl Simulator {
 
     /// Settings of the static solver's quasi-Newton iteration (memory, stall test, rest cache).
     pub fn quasi_newton_mut(&mut self) -> &mut QuasiNewton {
-        &mut self.statics.quasi_newton
+        self.statics.quasi_newton_mut()
     }
 
     /// Forget the static solver's cached rest factorisation (the next solve from rest factors
@@ -304,7 +304,7 @@ impl Simulator {
 
     /// Per-effect evaluation statistics of the system.
     pub fn effect_stats(&self) -> &[EffectStats] {
-        &self.system.stats
+        self.system.effect_stats()
     }
 
     /// Zero the per-effect statistics (before a measured run).

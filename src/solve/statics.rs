@@ -122,9 +122,9 @@ struct RestFactor {
 /// Newton solver state kept across solves: the analysed pattern and buffers.
 pub struct StaticSolver {
     /// Sparse symmetric solver of the tangent.
-    pub lin: SymSolver,
-    /// How the lagged solver uses its factorisation (public so benchmarks can compare).
-    pub quasi_newton: QuasiNewton,
+    lin: SymSolver,
+    /// How the lagged solver uses its factorisation (settable so benchmarks can compare).
+    quasi_newton: QuasiNewton,
     eval: Eval,
     scratch: Eval,
     s_vals: Vec<f64>,
@@ -138,7 +138,7 @@ pub struct StaticSolver {
 impl StaticSolver {
     /// A solver for `sys`'s sparse pattern, its buffers allocated.
     pub fn new(sys: &System) -> StaticSolver {
-        let p = &sys.pattern;
+        let p = sys.pattern();
         let qn = QuasiNewton::default();
         StaticSolver {
             lin: SymSolver::new(p.n, &p.col_ptr, &p.row_idx),
@@ -152,6 +152,16 @@ impl StaticSolver {
             rest: None,
             history: Vec::new(),
         }
+    }
+
+    /// How the lagged solver uses its factorisation.
+    pub fn quasi_newton(&self) -> &QuasiNewton {
+        &self.quasi_newton
+    }
+
+    /// See [`StaticSolver::quasi_newton`].
+    pub fn quasi_newton_mut(&mut self) -> &mut QuasiNewton {
+        &mut self.quasi_newton
     }
 
     /// Forget the cached rest factorisation (call after changing the system's effects in place;
@@ -174,7 +184,7 @@ impl StaticSolver {
         let mut shift = 0.0;
         let diag_scale: f64 = (0..n)
             .map(|d| {
-                let k = sys.pattern.diag_index(d);
+                let k = sys.pattern().diag_index(d);
                 (self.eval.kf[k] + self.eval.ko[k]).abs()
             })
             .fold(0.0, f64::max);
@@ -188,7 +198,7 @@ impl StaticSolver {
             }
             if shift > 0.0 {
                 for d in 0..n {
-                    self.s_vals[sys.pattern.diag_index(d)] += shift * diag_scale;
+                    self.s_vals[sys.pattern().diag_index(d)] += shift * diag_scale;
                 }
             }
             let ok = self.lin.factor(&self.s_vals);
@@ -356,7 +366,7 @@ impl StaticSolver {
         // `fresh`: self.eval holds the tangent at q, to be factored; otherwise the kept
         // factorisation (with the secant pairs) gives the direction.
         let mut fresh = true;
-        if opt.lagged && qn.rest_cache && sys.points.rest_q() == q {
+        if opt.lagged && qn.rest_cache && sys.points().rest_q() == q {
             st.rest_cache_hit = self.load_rest_factor(sys, q, time, &mut st)?;
             fresh = false;
         }
