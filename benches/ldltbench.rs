@@ -28,9 +28,9 @@ fn main() {
     let mut ev = s.new_eval();
     s.evaluate(&q, &a, 0.0, true, &mut ev).unwrap();
     let (pn, pcol, prow) = (
-        s.system().pattern().n,
-        s.system().pattern().col_ptr.clone(),
-        s.system().pattern().row_idx.clone(),
+        s.system().pattern().n(),
+        s.system().pattern().col_ptr().to_vec(),
+        s.system().pattern().row_idx().to_vec(),
     );
     let vals: Vec<f64> = ev.kf.iter().zip(&ev.ko).map(|(a, b)| a + b).collect();
     let t = Instant::now();

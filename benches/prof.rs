@@ -32,7 +32,7 @@ fn main() {
     s.evaluate(&q, &a, 0.0, true, &mut ev).unwrap();
     let vals: Vec<f64> = ev.kf.iter().zip(&ev.ko).map(|(x, y)| x + y).collect();
     let p = s.system().pattern();
-    let mut lin = SymSolver::new(p.n, &p.col_ptr, &p.row_idx);
+    let mut lin = SymSolver::new(p.n(), p.col_ptr(), p.row_idx());
     let t = Instant::now();
     for _ in 0..n {
         lin.factor(&vals);

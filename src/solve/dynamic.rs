@@ -211,29 +211,29 @@ impl DynamicSolver {
     /// A solver for `sys`'s sparse pattern, its buffers allocated.
     pub fn new(sys: &System) -> DynamicSolver {
         let p = sys.pattern();
-        let lin = SymSolver::new(p.n, &p.col_ptr, &p.row_idx);
+        let lin = SymSolver::new(p.n(), p.col_ptr(), p.row_idx());
         let lin_len = lin.factor_len();
         DynamicSolver {
             lin,
             eval: sys.new_eval(),
             s_vals: zeros_mapped(p.nnz()),
-            kv: vec![0.0; p.n],
-            r: vec![0.0; p.n],
+            kv: vec![0.0; p.n()],
+            r: vec![0.0; p.n()],
             kf_damp: zeros_mapped(p.nnz()),
             factored_h: None,
             k_lag: zeros_mapped(p.nnz()),
-            sec_q: vec![0.0; p.n],
-            sec_f: vec![0.0; p.n],
+            sec_q: vec![0.0; p.n()],
+            sec_f: vec![0.0; p.n()],
             sec_act: None,
-            ks: vec![0.0; p.n],
+            ks: vec![0.0; p.n()],
             start_cache: None,
-            start_spare: Some(StartFactor::new(p.n, p.nnz(), lin_len)),
+            start_spare: Some(StartFactor::new(p.n(), p.nnz(), lin_len)),
             start_loaded: None,
             at_start: false,
             start_check: 0,
-            q1: vec![0.0; p.n],
-            v1: vec![0.0; p.n],
-            a1: vec![0.0; p.n],
+            q1: vec![0.0; p.n()],
+            v1: vec![0.0; p.n()],
+            a1: vec![0.0; p.n()],
             backup: Vec::new(),
             meta: FactorMeta::default(),
             carry: Carry::default(),
@@ -251,7 +251,7 @@ impl DynamicSolver {
         stats: &mut StepStats,
     ) -> Result<()> {
         let p = sys.pattern();
-        let n = p.n;
+        let n = p.n();
         let beta = sys.beta();
         for k in 0..self.s_vals.len() {
             self.s_vals[k] = self.eval.kf[k] + beta * cv * self.kf_damp[k] + self.eval.ko[k];
@@ -288,9 +288,9 @@ impl DynamicSolver {
         self.meta.exact = self.lin.exact().unwrap_or(false);
         self.meta.ko.clear();
         for c in 0..n {
-            for k in p.col_ptr[c]..p.col_ptr[c + 1] {
+            for k in p.col_ptr()[c]..p.col_ptr()[c + 1] {
                 if self.eval.ko[k] != 0.0 {
-                    self.meta.ko.push((p.row_idx[k], c, self.eval.ko[k]));
+                    self.meta.ko.push((p.row_idx()[k], c, self.eval.ko[k]));
                 }
             }
         }
@@ -317,15 +317,15 @@ impl DynamicSolver {
                 *s = a - *s;
             }
             sym_upper_matvec(
-                p.n,
-                &p.col_ptr,
-                &p.row_idx,
+                p.n(),
+                p.col_ptr(),
+                p.row_idx(),
                 &self.k_lag,
                 &self.sec_q,
                 &mut self.ks,
             );
             let (mut num, mut den) = (0.0, 0.0);
-            for i in 0..p.n {
+            for i in 0..p.n() {
                 let y = self.sec_f[i] - self.eval.force[i];
                 num += (y - self.ks[i]) * (y - self.ks[i]);
                 den += y * y;
@@ -580,7 +580,14 @@ impl DynamicSolver {
             if carry && carried && !need_k {
                 self.kv.copy_from_slice(&self.carry.w);
             } else {
-                sym_upper_matvec(n, &p.col_ptr, &p.row_idx, &self.kf_damp, &v1, &mut self.kv);
+                sym_upper_matvec(
+                    n,
+                    p.col_ptr(),
+                    p.row_idx(),
+                    &self.kf_damp,
+                    &v1,
+                    &mut self.kv,
+                );
                 self.carry.age = 0;
             }
             for i in 0..n {

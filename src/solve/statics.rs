@@ -141,14 +141,14 @@ impl StaticSolver {
         let p = sys.pattern();
         let qn = QuasiNewton::default();
         StaticSolver {
-            lin: SymSolver::new(p.n, &p.col_ptr, &p.row_idx),
+            lin: SymSolver::new(p.n(), p.col_ptr(), p.row_idx()),
             quasi_newton: qn,
             eval: sys.new_eval(),
             scratch: sys.new_eval(),
             s_vals: vec![0.0; p.nnz()],
-            d: vec![0.0; p.n],
-            trial: vec![0.0; p.n],
-            lbfgs: Lbfgs::new(p.n, qn.memory),
+            d: vec![0.0; p.n()],
+            trial: vec![0.0; p.n()],
+            lbfgs: Lbfgs::new(p.n(), qn.memory),
             rest: None,
             history: Vec::new(),
         }

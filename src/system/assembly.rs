@@ -172,12 +172,9 @@ struct ClassProgram {
 /// The fixed CSC pattern (upper triangle incl. the full diagonal) and the scatter program.
 #[derive(Debug)]
 pub struct Pattern {
-    /// Number of generalized coordinates (matrix order).
-    pub n: usize,
-    /// CSC column starts.
-    pub col_ptr: Vec<usize>,
-    /// CSC row indices (upper triangle).
-    pub row_idx: Vec<usize>,
+    n: usize,
+    col_ptr: Vec<usize>,
+    row_idx: Vec<usize>,
     classes: [ClassProgram; 2],
     diag: Vec<usize>,
     jaw_points: Vec<usize>,
@@ -280,6 +277,18 @@ impl Pattern {
         }
     }
 
+    /// Number of generalized coordinates (the matrix order).
+    pub fn n(&self) -> usize {
+        self.n
+    }
+    /// CSC column starts (n + 1 of them).
+    pub fn col_ptr(&self) -> &[usize] {
+        &self.col_ptr
+    }
+    /// CSC row indices of the stored entries (upper triangle with the full diagonal).
+    pub fn row_idx(&self) -> &[usize] {
+        &self.row_idx
+    }
     /// Number of stored entries.
     pub fn nnz(&self) -> usize {
         self.row_idx.len()

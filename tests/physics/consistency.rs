@@ -105,7 +105,7 @@ fn check_tangent(s: &mut Simulator, a: &[f64; 18]) {
         v.iter_mut().for_each(|x| *x /= norm);
         let mut kv = vec![0.0; n];
         let p = sys.system().pattern();
-        sym_upper_matvec(n, &p.col_ptr, &p.row_idx, &k, &v, &mut kv);
+        sym_upper_matvec(n, p.col_ptr(), p.row_idx(), &k, &v, &mut kv);
         let h = 1e-8;
         let qp: Vec<f64> = q0.iter().zip(&v).map(|(q, d)| q + h * d).collect();
         let qm: Vec<f64> = q0.iter().zip(&v).map(|(q, d)| q - h * d).collect();
