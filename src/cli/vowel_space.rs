@@ -65,10 +65,14 @@ pub struct VowelSpaceArgs {
     pub stop_after_chunks: Option<usize>,
 }
 
+/// The format of a sample directory's `meta.json`: its version names the pattern sampler
+/// (`control::vowel_space::sample_pattern`), so samples drawn by an older one are not reused.
+pub const FORMAT: &str = "glossa-vowel-space-2";
+
 /// The settings a sample directory was made with.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Meta {
-    /// `glossa-vowel-space`.
+    /// [`FORMAT`].
     pub format: String,
     /// Seed of the postures and lip tubes.
     pub seed: u64,
@@ -130,7 +134,26 @@ fn read_chunk(path: &Path) -> Result<Option<Vec<Sample>>> {
     Ok(Some(samples))
 }
 
+/// Refuse a sample directory made by another sampler version (its `meta.json` names the format).
+fn check_format(dir: &Path) -> Result<()> {
+    let path = dir.join("meta.json");
+    let Ok(t) = std::fs::read_to_string(&path) else {
+        return Ok(());
+    };
+    let old: Meta = serde_json::from_str(&t)
+        .map_err(|e| GlossaError::Invalid(format!("{}: {e}", path.display())))?;
+    if old.format != FORMAT {
+        return Err(GlossaError::Invalid(format!(
+            "{}: holds a vowel space of format {} (this version samples {FORMAT}); remove it or use another --out",
+            dir.display(),
+            old.format
+        )));
+    }
+    Ok(())
+}
+
 fn check_meta(dir: &Path, meta: &Meta) -> Result<()> {
+    check_format(dir)?;
     let path = dir.join("meta.json");
     match std::fs::read_to_string(&path) {
         Ok(t) => {
@@ -221,6 +244,7 @@ pub fn default_samples(dir: Option<&Path>) -> Result<Vec<Sample>> {
         }
     }
     let dir = dir.map_or_else(|| PathBuf::from(DEFAULT_TABLE_DIR), Path::to_path_buf);
+    check_format(&dir)?;
     if let Some(s) = read_chunk(&dir.join(SAMPLES_FILE))? {
         return Ok(s);
     }
@@ -229,7 +253,7 @@ pub fn default_samples(dir: Option<&Path>) -> Result<Vec<Sample>> {
         dir.display()
     );
     let meta = Meta {
-        format: "glossa-vowel-space".into(),
+        format: FORMAT.into(),
         seed: 1,
         n: DEFAULT_N,
         lips_per_posture: LIPS_PER_POSTURE,
@@ -384,7 +408,7 @@ fn run_report(args: &VowelSpaceArgs) -> Result<VowelSpaceReport> {
         ));
     }
     let meta = Meta {
-        format: "glossa-vowel-space".into(),
+        format: FORMAT.into(),
         seed: args.seed,
         n: args.n,
         lips_per_posture: args.lips_per_posture,

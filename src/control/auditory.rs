@@ -406,7 +406,7 @@ impl AuditoryLoop {
             self.trust,
             self.fit,
         );
-        let tp = plan.pm.reconstruct(&coords);
+        let tp = moved(plan.pm, &self.cur, &coords);
         sim.set_q(&self.cur.q);
         let mut fb = opts.feedback.clone();
         fb.reach.threshold =
@@ -627,6 +627,16 @@ fn correction(
         cur.lips
     };
     (coords, lips)
+}
+
+/// The posture target of a correction to `coords`: the reached posture moved by the change of
+/// its PCA reconstruction, so the part of the posture outside the PCA plane stays as the tongue
+/// made it instead of being pulled back onto the plane.
+fn moved(pm: &PostureModel, cur: &State, coords: &[f64; K]) -> Posture {
+    let (to, from) = (pm.reconstruct(coords), pm.reconstruct(&cur.coords));
+    Posture(std::array::from_fn(|i| {
+        std::array::from_fn(|c| cur.posture.0[i][c] + to.0[i][c] - from.0[i][c])
+    }))
 }
 
 /// Broyden's update of the posture columns from what the last reach did: the change of ln F on

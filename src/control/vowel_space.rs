@@ -1,5 +1,6 @@
-//! Sampling the model's reachable vowels: a posture from the corpus sampler
-//! (`posture::corpus::sample_activation`, solved from rest with contact on, as a reach is), its
+//! Sampling the model's reachable vowels: a posture from [`sample_pattern`] (the corpus
+//! sampler's patterns and dense co-activations, solved from rest with contact on, as a reach
+//! is), its
 //! tract, and that tract under several lip tubes drawn within the physiological bounds of
 //! `control::tract` (area log-uniform, length uniform): the tongue sets the cavities, the lips
 //! round and protrude, and both are how a speaker moves F1–F3.
@@ -12,6 +13,7 @@ use super::tract::{LIP_AREA_CM2, LIP_LENGTH_CM};
 use crate::acoustics::area3d::Extractor;
 use crate::acoustics::{formants, LipTube, TractOptions, LIP_SECTION_CM};
 use crate::error::Result;
+use crate::muscle::units::N_UNITS;
 use crate::posture::corpus::{sample_activation, solve_from, SplitMix64, Status};
 use crate::posture::pca::to_pca_vector;
 use crate::sim::Simulator;
@@ -22,6 +24,33 @@ use std::sync::LazyLock;
 pub const LIPS_PER_POSTURE: usize = 4;
 /// Mixed into the seed of the lip draws, so they are independent of the activation draws.
 const LIP_STREAM: u64 = 0x6c69_7073;
+/// Mixed into the seed of the co-activation draws ([`sample_pattern`]).
+const DENSE_STREAM: u64 = 0x6465_6e73;
+/// Share of the postures drawn as dense co-activations instead of corpus patterns.
+pub const DENSE_SHARE: f64 = 0.5;
+/// Highest activation of a dense co-activation (the corpus sampler's highest level).
+const DENSE_MAX: f64 = 0.8;
+
+/// The activation pattern of posture `index`: a share [`DENSE_SHARE`] of the postures
+/// (drawn from their own stream) are dense co-activations (each unit on with probability 0.5,
+/// uniform in [0, 0.8], antagonists included), the others the corpus sampler's pattern of
+/// (seed, index); posture 0 is rest. The corpus sampler keeps antagonists from being strong
+/// together, and the front-high corner needs them (the model's /i/ holds GGp with SLa, SLp and
+/// IL at 0.5–0.7): from its patterns alone the table has almost no posture there.
+pub fn sample_pattern(seed: u64, index: u64) -> [f64; N_UNITS] {
+    let mut rng = SplitMix64::for_record(seed ^ DENSE_STREAM, index);
+    if index == 0 || rng.f64() >= DENSE_SHARE {
+        return sample_activation(seed, index);
+    }
+    std::array::from_fn(|_| {
+        let (on, level) = (rng.f64() < 0.5, rng.f64());
+        if on {
+            DENSE_MAX * level
+        } else {
+            0.0
+        }
+    })
+}
 
 /// Column names of a sample row (what a parse error names).
 static COLUMNS: LazyLock<Vec<String>> =
@@ -135,7 +164,7 @@ pub fn sample_posture(
     index: u64,
     lips_per: usize,
 ) -> Vec<Sample> {
-    let act = sample_activation(seed, index);
+    let act = sample_pattern(seed, index);
     let rest = sim.rest_q();
     let (status, _) = solve_from(sim, &rest, &act);
     if status == Status::Failed || !sim.is_finite() {

@@ -23,7 +23,7 @@ use std::sync::OnceLock;
 
 fn meta(n: u64, seed: u64) -> Meta {
     Meta {
-        format: "glossa-vowel-space".into(),
+        format: glossa::cli::vowel_space::FORMAT.into(),
         seed,
         n,
         lips_per_posture: 4,
@@ -34,7 +34,7 @@ fn meta(n: u64, seed: u64) -> Meta {
 fn table() -> &'static Vec<Sample> {
     static T: OnceLock<Vec<Sample>> = OnceLock::new();
     T.get_or_init(|| {
-        build(&tmp("auditory-vs-n1000"), &meta(1000, 11), 2, None)
+        build(&tmp("auditory-table-n1000"), &meta(1000, 11), 2, None)
             .unwrap()
             .unwrap()
     })
@@ -221,8 +221,22 @@ fn vowel_space_is_the_same_whatever_the_jobs_and_after_a_resume() {
         "{}",
         resumed.len()
     );
-    // Other settings in the same folder are refused.
+    // Other settings in the same folder are refused, and so is a folder of an older sampler.
     assert!(build(&a, &meta(61, 5), 1, None).is_err());
+    let old = tmp("vs-old-format");
+    let _ = std::fs::remove_dir_all(&old);
+    std::fs::create_dir_all(&old).unwrap();
+    let old_meta = Meta {
+        format: "glossa-vowel-space".into(),
+        ..m.clone()
+    };
+    std::fs::write(
+        old.join("meta.json"),
+        serde_json::to_string(&old_meta).unwrap(),
+    )
+    .unwrap();
+    let e = build(&old, &m, 1, None).unwrap_err().to_string();
+    assert!(e.contains("format glossa-vowel-space "), "{e}");
 }
 
 #[test]
@@ -279,8 +293,7 @@ fn praat_formants(wav: &std::path::Path) -> Option<Vec<f64>> {
 /// `reach --wav`: the model's own five vowels, synthesized (`glossa acoustics --target V --wav`),
 /// are measured by the 10 kHz LPC within 4 % of their tracts' F1–F3 and within 1.5 % of Praat's
 /// Burg formants (when parselmouth is installed); reaching the measured formants lands each of
-/// /a e o u/ within 5 % of its source tract (the round trip). /i/'s reach stops at
-/// no-improvement with F2 7 % low (as `reach --formants` on its tract's formants); printed.
+/// the five within 5 % of its source tract on F1–F3 (the round trip).
 #[test]
 fn synthesized_vowels_round_trip_through_their_wav() {
     for v in ["a", "e", "i", "o", "u"] {
@@ -325,12 +338,10 @@ fn synthesized_vowels_round_trip_through_their_wav() {
         let r = reach(&FormantTarget::new(measured.to_vec()).unwrap());
         let trip = off(&r.formants_hz[..3], &src);
         eprintln!("/{v}/: round trip {trip:+.1?} % ({:?})", r.stop_reason);
-        if v != "i" {
-            assert!(
-                trip.iter().all(|e| e.abs() < 5.0),
-                "/{v}/ round trip {trip:?}"
-            );
-        }
+        assert!(
+            trip.iter().all(|e| e.abs() < 5.0),
+            "/{v}/ round trip {trip:?}"
+        );
     }
 }
 
