@@ -295,7 +295,10 @@ fn tui_bad_typed_formants_give_one_message_and_no_panic() {
 #[test]
 fn tui_script_formant_session_lowers_the_error_and_never_accepts_a_worse_one() {
     let model = small_model();
-    let p = write("formants.txt", "formants i\nstep\nstep\nrun\nquit\n");
+    let p = write(
+        "formants.txt",
+        "formants 343,2097,2823\nstep\nstep\nrun\nquit\n",
+    );
     let t = Instant::now();
     let (code, s, err) = script(&[
         "--script",
@@ -309,7 +312,7 @@ fn tui_script_formant_session_lowers_the_error_and_never_accepts_a_worse_one() {
         t.elapsed().as_secs_f64()
     );
     assert_eq!(code, Some(0), "{err}");
-    assert_eq!(s[0]["formant_target"], "japanese /i/");
+    assert_eq!(s[0]["formant_target"], "343,2097,2823 Hz");
     assert_eq!(s[0]["controller"], "formants");
     assert!(s[0].get("formant").is_none(), "{}", s[0]);
     // One state per stepped update (`run` also prints the state it starts from).
@@ -319,7 +322,8 @@ fn tui_script_formant_session_lowers_the_error_and_never_accepts_a_worse_one() {
         .filter(|(k, v)| v.get("formant").is_some() && (*k == 0 || s[k - 1]["step"] != v["step"]))
         .map(|(_, v)| v)
         .collect();
-    // From the shipped table's first guess /i/ takes two corrections (F2 −5.7 % → −2.1 %).
+    // The model's /i/ tract formants (F1–F3) take corrections from the shipped table's first
+    // guess (7 auditory iterations here, F2 error −6.8 % → −2.3 %).
     assert!(steps.len() >= 2, "{s:?}");
     for v in &steps {
         assert!(v.get("error").is_none(), "{v}");
