@@ -9,7 +9,6 @@ use super::worker::{
 use crate::acoustics::vowel_plane::{reference_sets, MeanSet};
 use crate::muscle::units::{EXTRINSIC, N_UNITS, UNIT_NAMES};
 use crate::posture::Posture;
-use serde_json::json;
 
 /// Activation change of one `+`/`-` press.
 pub const DELTA: f64 = 0.05;
@@ -832,78 +831,183 @@ impl App {
         }
     }
 
-    /// The state as one JSON object (script mode).
+    /// The state as one JSON object (script mode): [`StateReport`] serialised.
     pub fn state_json(&self) -> serde_json::Value {
-        let acts: serde_json::Map<String, serde_json::Value> = UNIT_NAMES
-            .iter()
-            .zip(self.effective().iter())
-            .map(|(n, a)| (n.to_string(), json!(a)))
-            .collect();
-        let last = self.last.as_ref();
-        let mut v = json!({
-            "step": self.steps,
-            "time_s": last.map(|u| u.snapshot.time),
-            "mode": self.mode.name(),
-            "target": self.target.map(|i| self.target_label(i)),
-            "controller": self.controller.name(),
-            "distance_cm": self.distance(),
-            "muscles": self.muscles.name(),
-            "perturbed": self.perturbed,
-            "activations": acts,
-            "posture_cm": last.map(|u| u.snapshot.posture_cm.0),
-            "jaw_angle_deg": last.map(|u| u.snapshot.jaw_angle_deg),
-            "newton_iterations": last.map(|u| u.newton_iterations),
-            "recording": self.recording.as_ref().map(|r| r.0.clone()),
-        });
-        if let Some(e) = &self.error {
-            v["error"] = json!(e);
-        }
-        if self.controller != Controller::Manual {
-            v["controller_iterations"] = json!(self.qp_iterations);
-            v["controller_status"] = json!(self.qp_status);
-        }
-        if let Some(c) = &self.formant_target {
-            v["formant_target"] = json!(c.label);
-            v["formant_target_hz"] = json!(c.target.hz);
-        }
-        if let Some(f) = &self.formant {
-            v["formant"] = json!({
-                "iteration": f.iteration,
-                "accepted": f.accepted,
-                "formants_hz": f.formants_hz,
-                "candidate_hz": f.candidate_hz,
-                "error_pct": f.error_pct,
-                "cost": f.cost,
-                "candidate_cost": f.candidate_cost,
-                "lips": f.lips,
-                "stop_reason": f.stop,
-            });
-        }
-        if let Some(sp) = self.speak_json() {
-            v["speak"] = sp;
-        }
-        let vs = &self.vowel_space;
-        v["vowel_space"] = json!({
-            "source": vs.source,
-            "tracts": vs.tracts,
-            "hull_points": vs.hull.len(),
-            "postures_sampled": vs.progress.map(|p| p.0),
-            "table_ready": vs.table_ready,
-        });
-        if self.acoustics {
-            let ac = last.and_then(|u| u.acoustics.as_ref());
-            v["formants_hz"] = match ac {
-                Some(Ok(a)) => json!(a.formants_hz),
-                _ => serde_json::Value::Null,
-            };
-            v["acoustics_ms"] = json!(ac.and_then(|a| a.as_ref().ok()).map(|a| a.wall_ms));
-            v["lips"] = json!(self.lips());
-            if let Some(Err(e)) = ac {
-                v["acoustics_error"] = json!(e);
-            }
-        }
-        v
+        serde_json::to_value(self.state_report()).unwrap_or(serde_json::Value::Null)
     }
+
+    /// What script mode prints of the state after each command.
+    pub fn state_report(&self) -> StateReport<'_> {
+        let last = self.last.as_ref();
+        let ac = last
+            .and_then(|u| u.acoustics.as_ref())
+            .filter(|_| self.acoustics);
+        let manual = self.controller == Controller::Manual;
+        let vs = &self.vowel_space;
+        StateReport {
+            step: self.steps,
+            time_s: last.map(|u| u.snapshot.time),
+            mode: self.mode.name(),
+            target: self.target.map(|i| self.target_label(i)),
+            controller: self.controller.name(),
+            distance_cm: self.distance(),
+            muscles: self.muscles.name(),
+            perturbed: self.perturbed,
+            activations: UNIT_NAMES.iter().copied().zip(self.effective()).collect(),
+            posture_cm: last.map(|u| u.snapshot.posture_cm.0),
+            jaw_angle_deg: last.map(|u| u.snapshot.jaw_angle_deg),
+            newton_iterations: last.map(|u| u.newton_iterations),
+            recording: self.recording.as_ref().map(|r| r.0.as_str()),
+            error: self.error.as_deref(),
+            controller_iterations: (!manual).then_some(self.qp_iterations),
+            controller_status: (!manual).then_some(self.qp_status.as_str()),
+            formant_target: self.formant_target.as_ref().map(|c| c.label.as_str()),
+            formant_target_hz: self.formant_target.as_ref().map(|c| c.target.hz.as_slice()),
+            formant: self.formant.as_ref().map(FormantReport::of),
+            speak: self.speak_report(),
+            vowel_space: VowelSpaceReport {
+                source: &vs.source,
+                tracts: vs.tracts,
+                hull_points: vs.hull.len(),
+                postures_sampled: vs.progress.map(|p| p.0),
+                table_ready: vs.table_ready,
+            },
+            acoustics: self.acoustics.then(|| AcousticsReport {
+                formants_hz: ac
+                    .and_then(|a| a.as_ref().ok())
+                    .map(|a| a.formants_hz.as_slice()),
+                acoustics_ms: ac.and_then(|a| a.as_ref().ok()).map(|a| a.wall_ms),
+                lips: self.lips(),
+                acoustics_error: ac.and_then(|a| a.as_ref().err()).map(String::as_str),
+            }),
+        }
+    }
+}
+
+/// The dashboard's state as script mode prints it (`glossa tui --script`). Optional parts are
+/// left out when they do not apply (no error, manual control, no formant target, no speak mode).
+#[derive(Debug, serde::Serialize)]
+pub struct StateReport<'a> {
+    /// Steps taken.
+    pub step: usize,
+    /// Simulated time of the last state, s.
+    pub time_s: Option<f64>,
+    /// The run mode (static or dynamic).
+    pub mode: &'static str,
+    /// The target chosen, by name.
+    pub target: Option<String>,
+    /// The controller in use.
+    pub controller: &'static str,
+    /// Distance D of the posture to the target, cm.
+    pub distance_cm: Option<f64>,
+    /// Which muscle set the sliders drive.
+    pub muscles: &'static str,
+    /// Whether the perturbation is on.
+    pub perturbed: bool,
+    /// Activation in force of every unit.
+    pub activations: std::collections::BTreeMap<&'static str, f64>,
+    /// The 12-point posture of the last state, cm.
+    pub posture_cm: Option<[[f64; 2]; 12]>,
+    /// Jaw angle of the last state, degrees.
+    pub jaw_angle_deg: Option<f64>,
+    /// Newton iterations of the last solve.
+    pub newton_iterations: Option<usize>,
+    /// The recording being written, if any.
+    pub recording: Option<&'a str>,
+    /// The last error, if any.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub error: Option<&'a str>,
+    /// The controller's iterations (not under manual control).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub controller_iterations: Option<usize>,
+    /// The controller's status (not under manual control).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub controller_status: Option<&'a str>,
+    /// The formant target's name.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub formant_target: Option<&'a str>,
+    /// The formant target, Hz.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub formant_target_hz: Option<&'a [f64]>,
+    /// The auditory loop's last step.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub formant: Option<FormantReport<'a>>,
+    /// The speak mode's state.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub speak: Option<crate::tui::speak::SpeakState<'a>>,
+    /// The reachable vowel space panel's data.
+    pub vowel_space: VowelSpaceReport<'a>,
+    /// The acoustics of the last state (when acoustics are on), flattened into the state.
+    #[serde(flatten, skip_serializing_if = "Option::is_none")]
+    pub acoustics: Option<AcousticsReport<'a>>,
+}
+
+/// The auditory loop's last step in [`StateReport`].
+#[derive(Debug, serde::Serialize)]
+pub struct FormantReport<'a> {
+    /// Loop iteration.
+    pub iteration: usize,
+    /// Whether the candidate was accepted.
+    pub accepted: bool,
+    /// Reached formants, Hz.
+    pub formants_hz: [f64; 4],
+    /// The candidate's formants, Hz.
+    pub candidate_hz: [f64; 4],
+    /// Error of each given formant, %.
+    pub error_pct: &'a [f64],
+    /// The loop's cost now.
+    pub cost: f64,
+    /// The candidate's cost.
+    pub candidate_cost: f64,
+    /// The lip tube.
+    pub lips: crate::acoustics::LipTube,
+    /// Why the loop stopped, if it did.
+    pub stop_reason: Option<&'a str>,
+}
+
+impl<'a> FormantReport<'a> {
+    fn of(f: &'a FormantStep) -> Self {
+        FormantReport {
+            iteration: f.iteration,
+            accepted: f.accepted,
+            formants_hz: f.formants_hz,
+            candidate_hz: f.candidate_hz,
+            error_pct: &f.error_pct,
+            cost: f.cost,
+            candidate_cost: f.candidate_cost,
+            lips: f.lips,
+            stop_reason: f.stop.as_deref(),
+        }
+    }
+}
+
+/// The vowel-space panel's data in [`StateReport`].
+#[derive(Debug, serde::Serialize)]
+pub struct VowelSpaceReport<'a> {
+    /// Where the table came from.
+    pub source: &'a str,
+    /// Tracts in the table.
+    pub tracts: usize,
+    /// Points on the reachable hull.
+    pub hull_points: usize,
+    /// Postures sampled so far, while sampling.
+    pub postures_sampled: Option<u64>,
+    /// Whether the table is ready.
+    pub table_ready: bool,
+}
+
+/// The last state's acoustics in [`StateReport`].
+#[derive(Debug, serde::Serialize)]
+pub struct AcousticsReport<'a> {
+    /// F1–F4 of the tract, Hz (null when the acoustics failed).
+    pub formants_hz: Option<&'a [f64]>,
+    /// Wall time of the acoustics, ms.
+    pub acoustics_ms: Option<f64>,
+    /// The lip tube, as the panel names it.
+    pub lips: String,
+    /// Why the acoustics failed, if they did.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub acoustics_error: Option<&'a str>,
 }
 
 /// The file `s` records to: `recordings/tui-<unix seconds>.rrd`.

@@ -5,7 +5,6 @@
 use super::app::{Action, App, PromptKind};
 use super::worker::{Command, SpeechFrame};
 use crate::speech::plan::{check_rate_f0, parse_utterance};
-use serde_json::json;
 
 /// The examples `1`–`4` pick.
 pub const EXAMPLES: [&str; 4] = ["a i u e o", "a k a", "a t a", "o k o"];
@@ -177,39 +176,87 @@ impl App {
     }
 
     /// Speak mode's part of the script's JSON state.
-    pub(super) fn speak_json(&self) -> Option<serde_json::Value> {
+    pub(super) fn speak_report(&self) -> Option<SpeakState<'_>> {
         let m = self.speak.as_ref()?;
         let f = m.frame.as_ref();
         let segments = f.and_then(|f| f.report.as_ref()).map(|r| {
             r.segments
                 .iter()
-                .map(|s| {
-                    json!({
-                        "phoneme": s.phoneme,
-                        "start_s": s.start_s,
-                        "end_s": s.end_s,
-                        "heard_as": s.vowel.as_ref().map(|v| v.heard_as.clone()),
-                        "sealed": s.closure.as_ref().map(|c| c.sealed),
-                    })
+                .map(|s| SegmentState {
+                    phoneme: &s.phoneme,
+                    start_s: s.start_s,
+                    end_s: s.end_s,
+                    heard_as: s.vowel.as_ref().map(|v| v.heard_as.as_str()),
+                    sealed: s.closure.as_ref().map(|c| c.sealed),
                 })
-                .collect::<Vec<_>>()
+                .collect()
         });
-        Some(json!({
-            "rate": m.rate,
-            "utterance": m.utterance,
-            "step": f.map(|f| f.step),
-            "steps": f.map(|f| f.steps),
-            "t_s": f.map(|f| f.t_s),
-            "duration_s": f.map(|f| f.duration_s),
-            "phoneme": f.and_then(|f| f.phoneme.as_ref().map(|p| p.0.clone())),
-            "epg_contacts": f.map(|f| f.epg.count()),
-            "epg": f.map(|f| f.epg.palatogram().lines().map(str::to_string).collect::<Vec<_>>()),
-            "area_sections": f.map(|f| f.area.len()),
-            "area_min_cm2": f.map(|f| f.area.iter().map(|p| p[1]).fold(f64::INFINITY, f64::min)),
-            "finished": m.finished(),
-            "samples": f.map(|f| f.samples),
-            "wav": f.and_then(|f| f.wav.clone()),
-            "segments": segments,
-        }))
+        Some(SpeakState {
+            rate: m.rate,
+            utterance: m.utterance.as_deref(),
+            step: f.map(|f| f.step),
+            steps: f.map(|f| f.steps),
+            t_s: f.map(|f| f.t_s),
+            duration_s: f.map(|f| f.duration_s),
+            phoneme: f.and_then(|f| f.phoneme.as_ref().map(|p| p.0.as_str())),
+            epg_contacts: f.map(|f| f.epg.count()),
+            epg: f.map(|f| f.epg.palatogram().lines().map(str::to_string).collect()),
+            area_sections: f.map(|f| f.area.len()),
+            area_min_cm2: f.map(|f| f.area.iter().map(|p| p[1]).fold(f64::INFINITY, f64::min)),
+            finished: m.finished(),
+            samples: f.map(|f| f.samples),
+            wav: f.and_then(|f| f.wav.as_deref()),
+            segments,
+        })
     }
+}
+
+/// The speak mode's state in the dashboard's script-mode report.
+#[derive(Debug, serde::Serialize)]
+pub struct SpeakState<'a> {
+    /// Speaking rate, syllables/s.
+    pub rate: f64,
+    /// The utterance typed, once given.
+    pub utterance: Option<&'a str>,
+    /// Step shown and steps in all.
+    pub step: Option<usize>,
+    /// See `step`.
+    pub steps: Option<usize>,
+    /// Time of the step shown and the utterance's length, s.
+    pub t_s: Option<f64>,
+    /// See `t_s`.
+    pub duration_s: Option<f64>,
+    /// The phoneme whose command is in force.
+    pub phoneme: Option<&'a str>,
+    /// Electrodes in contact, and the EPG frame as text rows.
+    pub epg_contacts: Option<usize>,
+    /// See `epg_contacts`.
+    pub epg: Option<Vec<String>>,
+    /// Sections of the area function and its smallest area, cm².
+    pub area_sections: Option<usize>,
+    /// See `area_sections`.
+    pub area_min_cm2: Option<f64>,
+    /// Whether the run has finished.
+    pub finished: bool,
+    /// Audio samples synthesised.
+    pub samples: Option<usize>,
+    /// The WAV written, if any.
+    pub wav: Option<&'a str>,
+    /// The utterance's acoustic segments, once run.
+    pub segments: Option<Vec<SegmentState<'a>>>,
+}
+
+/// One acoustic segment in [`SpeakState`].
+#[derive(Debug, serde::Serialize)]
+pub struct SegmentState<'a> {
+    /// The phoneme.
+    pub phoneme: &'a str,
+    /// Start and end, s.
+    pub start_s: f64,
+    /// See `start_s`.
+    pub end_s: f64,
+    /// The vowel it is heard as (vowels).
+    pub heard_as: Option<&'a str>,
+    /// Whether the closure sealed (stops and nasals).
+    pub sealed: Option<bool>,
 }
