@@ -628,6 +628,47 @@ mod tests {
         );
     }
 
+    /// The mean-dilatation tangent split for the damping: the bulk blocks plus the pressure's
+    /// geometric blocks give the whole tangent; the bulk part is positive semi-definite, the
+    /// geometric part indefinite (why it stays out of the Rayleigh damping).
+    #[test]
+    fn the_pressure_geometry_split_sums_to_the_tangent() {
+        let (e, x) = distorted();
+        let xs: [Vector3<f64>; 8] = std::array::from_fn(|a| x[a]);
+        let fs: [Matrix3<f64>; 8] = std::array::from_fn(|q| e.deformation_gradient(&xs, q));
+        let law = Volumetric::from_poisson(6711.4, 0.4999);
+        let mut f = [Vector3::zeros(); 8];
+        let mut whole = [Matrix3::zeros(); 36];
+        let (_, p, _) =
+            add_mean_dilatation(&e, &fs, &law, 0.0, &mut f, Some(&mut whole), None).unwrap();
+        let (mut bulk, mut geo) = ([Matrix3::zeros(); 36], [Matrix3::zeros(); 36]);
+        add_mean_dilatation(&e, &fs, &law, 0.0, &mut f, Some(&mut bulk), Some(&mut geo)).unwrap();
+        let full = |blocks: &[Matrix3<f64>; 36]| {
+            let mut m = nalgebra::DMatrix::<f64>::zeros(24, 24);
+            let mut s = 0;
+            for a in 0..8 {
+                for b in a..8 {
+                    for i in 0..3 {
+                        for k in 0..3 {
+                            m[(3 * a + i, 3 * b + k)] = blocks[s][(i, k)];
+                            m[(3 * b + k, 3 * a + i)] = blocks[s][(i, k)];
+                        }
+                    }
+                    s += 1;
+                }
+            }
+            m
+        };
+        let (w, b, g) = (full(&whole), full(&bulk), full(&geo));
+        let scale = w.amax();
+        assert!((&b + &g - &w).amax() <= 1e-12 * scale);
+        let eig = |m: nalgebra::DMatrix<f64>| m.symmetric_eigen().eigenvalues;
+        let (eb, eg) = (eig(b), eig(g));
+        assert!(p.abs() > 1.0, "the test state is dilated: p = {p} Pa");
+        assert!(eb.min() >= -1e-9 * scale, "bulk part {}", eb.min());
+        assert!(eg.min() < -1e-6 * eg.amax() && eg.max() > 1e-6 * eg.amax());
+    }
+
     /// The regrouped kernel against the reference path (`add_element` + `add_mean_dilatation`,
     /// the laws' own Gauss-point code): same energy, forces and blocks to round-off.
     #[test]
