@@ -839,9 +839,8 @@ impl App {
     /// What script mode prints of the state after each command.
     pub fn state_report(&self) -> StateReport<'_> {
         let last = self.last.as_ref();
-        let ac = last
-            .and_then(|u| u.acoustics.as_ref())
-            .filter(|_| self.acoustics);
+        // Read only when acoustics are on (`acoustics` below is None otherwise).
+        let ac = last.and_then(|u| u.acoustics.as_ref());
         let manual = self.controller == Controller::Manual;
         let vs = &self.vowel_space;
         StateReport {
